@@ -1,0 +1,19 @@
+"""lfc: reproducible load frequency control of interconnected power systems.
+
+Reproduces and extends the thesis *An Advanced Load Frequency Control Based on Adaptive
+Model Predictive Control*: an N-area power system (eqs. 3.10-3.17), PI, classical and
+Laguerre MPC with Hildreth's QP, and an adaptive Internal Model Control whose model is
+re-identified online.
+"""
+
+from . import disturbance, metrics
+from .simulate import LinearPlant, Plant, SimulationDiverged, simulate
+from .system import Area, PowerSystem, SystemFileError, load_system
+from .trace import Series, Trace
+
+__all__ = [
+    "Area", "PowerSystem", "SystemFileError", "load_system",
+    "Plant", "LinearPlant", "SimulationDiverged", "simulate",
+    "Trace", "Series", "disturbance", "metrics",
+]
+__version__ = "0.1.0"

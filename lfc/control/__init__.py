@@ -1,0 +1,5 @@
+"""Load-frequency controllers, one module per concept."""
+
+from .base import Controller, Measurement
+
+__all__ = ["Controller", "Measurement"]

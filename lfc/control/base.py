@@ -1,0 +1,131 @@
+"""The controller interface shared by every load-frequency controller.
+
+A controller is a discrete-time object that, every ``sample_time`` seconds, receives the
+plant's measurements and the time and returns the supplementary control ``ΔPc`` for every
+area. It may hold state (integrators, previous inputs, identified models); :meth:`reset`
+returns it to its initial condition. It never sees the plant's matrices: anything model-based
+is given its model at construction, so the same controller can run against a linear
+:class:`~lfc.system.PowerSystem`, an identified model or, later, a nonlinear network.
+
+Array convention: every per-area vector has shape ``(n_areas,)``; every signal history
+has shape ``(n_steps, n_areas)``.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+
+import numpy as np
+
+__all__ = ["Measurement", "Controller"]
+
+
+@dataclass(frozen=True)
+class Measurement:
+    """What a load-frequency controller may measure, one value per area.
+
+    Attributes
+    ----------
+    df : ndarray (n_areas,)
+        Frequency deviation Δf_i [Hz].
+    dPtie : ndarray (n_areas,)
+        Net tie-line power deviation out of area i, ΔP_tie,i [pu], eq. (3.10).
+    ace : ndarray (n_areas,)
+        Area control error ACE_i = ΔP_tie,i + β_i Δf_i [pu], eq. (3.11).
+    dPm : ndarray (n_areas,)
+        Mechanical (prime-mover) power deviation ΔP_m,i [pu].
+    dPg : ndarray (n_areas,)
+        Governor output deviation ΔP_g,i [pu].
+    neighbour_df : ndarray (n_areas,)
+        Tie-line coupling input Σ_j T_ij Δf_j [pu] seen by each area, the measured
+        disturbance of the local model (3.14)-(3.17).
+    """
+
+    df: np.ndarray
+    dPtie: np.ndarray
+    ace: np.ndarray
+    dPm: np.ndarray
+    dPg: np.ndarray
+    neighbour_df: np.ndarray
+
+    def local_state(self, area: int) -> np.ndarray:
+        """State of area ``area`` in the order of (3.14): [ΔPg, ΔPm, Δf, ΔPtie]."""
+        return np.array(
+            [self.dPg[area], self.dPm[area], self.df[area], self.dPtie[area]]
+        )
+
+    def local_states(self) -> np.ndarray:
+        """States of all areas, shape (n_areas, 4), each row ordered as (3.14)."""
+        return np.column_stack([self.dPg, self.dPm, self.df, self.dPtie])
+
+
+class Controller:
+    """Base class for discrete-time load-frequency controllers.
+
+    Subclasses implement :meth:`_compute` (and :meth:`reset` when they hold state). The
+    public :meth:`step` wraps it, checks the result and records the compute time.
+
+    Parameters
+    ----------
+    n_areas : int
+        Number of control areas the controller serves.
+    sample_time : float
+        Controller sample time [s]. ``simulate`` requires it to be a multiple of the plant
+        step ``dt``.
+
+    Attributes
+    ----------
+    compute_times_ : list of float
+        Wall-clock seconds spent in each call of :meth:`step` since the last reset.
+    """
+
+    def __init__(self, n_areas: int, sample_time: float):
+        if not (isinstance(n_areas, (int, np.integer)) and n_areas >= 1):
+            raise ValueError(
+                f"The 'n_areas' parameter of {type(self).__name__} must be an integer "
+                f">= 1. Got {n_areas!r} instead."
+            )
+        if not (np.isfinite(sample_time) and sample_time > 0):
+            raise ValueError(
+                f"The 'sample_time' parameter of {type(self).__name__} must be a positive "
+                f"finite number of seconds. Got {sample_time!r} instead."
+            )
+        self.n_areas = int(n_areas)
+        self.sample_time = float(sample_time)
+        self.compute_times_: list[float] = []
+
+    # -- to be provided by subclasses ----------------------------------------------------
+    def _compute(self, t: float, measurement: Measurement) -> np.ndarray:
+        raise NotImplementedError
+
+    def describe(self) -> str:
+        """One-line description printed in traces and in the paper."""
+        return f"{type(self).__name__}(Ts={self.sample_time:g} s)"
+
+    def reset(self) -> None:
+        """Return the controller to its initial condition and clear its timings."""
+        self.compute_times_ = []
+
+    # -- public ---------------------------------------------------------------------------
+    def step(self, t: float, measurement: Measurement) -> np.ndarray:
+        """Compute ΔPc for all areas at time ``t`` from ``measurement``.
+
+        Returns
+        -------
+        ndarray (n_areas,)
+            Supplementary control ΔPc [pu], held by the plant until the next sample.
+        """
+        start = time.perf_counter()
+        u = np.asarray(self._compute(t, measurement), dtype=float).reshape(-1)
+        self.compute_times_.append(time.perf_counter() - start)
+        if u.shape != (self.n_areas,):
+            raise RuntimeError(
+                f"{self.describe()} returned a control of shape {u.shape}; "
+                f"expected ({self.n_areas},)"
+            )
+        if not np.all(np.isfinite(u)):
+            raise FloatingPointError(
+                f"{self.describe()} returned a non-finite control {u} at t = {t:g} s"
+            )
+        return u

@@ -1,0 +1,105 @@
+"""Deterministic writers for notebook artefacts: CSV tables and figures.
+
+Running ``make paper`` twice must give identical tables, so numbers are written with a fixed
+format, rows in a given order, and files are replaced atomically (temporary file + rename)
+so a failure never leaves a half-written artefact.
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+import os
+import tempfile
+from pathlib import Path
+
+import numpy as np
+
+__all__ = ["write_csv", "read_csv", "save_figure", "format_value"]
+
+
+def format_value(value, fmt: str = ".4f") -> str:
+    """Format one cell: floats with ``fmt``, ints and strings as they are, NaN refused."""
+    if isinstance(value, (bool, np.bool_)):
+        return "yes" if value else "no"
+    if isinstance(value, (int, np.integer)):
+        return str(int(value))
+    if isinstance(value, (float, np.floating)):
+        if not np.isfinite(value):
+            if np.isinf(value):
+                return "inf" if value > 0 else "-inf"
+            raise ValueError("refusing to write NaN to a results table")
+        text = format(float(value), fmt)
+        return "0" + text[2:] if text.startswith("-0") and float(text) == 0 else text
+    return str(value)
+
+
+def _atomic_write(path: Path, data: bytes) -> None:
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    try:
+        with os.fdopen(fd, "wb") as fh:
+            fh.write(data)
+        os.replace(tmp, path)
+    except BaseException:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+        raise
+
+
+def write_csv(path, header, rows, fmt: str = ".4f", comments=()) -> Path:
+    """Write a table as CSV with fixed number formatting, atomically.
+
+    Parameters
+    ----------
+    path : path-like
+    header : sequence of str
+    rows : iterable of sequences
+        Cell values; floats are written with ``fmt``.
+    fmt : str or dict
+        Format spec for floats, or a dict column name -> spec (default ".4f").
+    comments : sequence of str
+        Lines written first, each prefixed with ``# ``.
+    """
+    path = Path(path)
+    header = list(header)
+    buf = io.StringIO()
+    for line in comments:
+        buf.write(f"# {line}\n")
+    writer = csv.writer(buf, lineterminator="\n")
+    writer.writerow(header)
+    for row in rows:
+        row = list(row)
+        if len(row) != len(header):
+            raise ValueError(f"{path.name}: row has {len(row)} cells, header has {len(header)}")
+        cells = []
+        for name, value in zip(header, row):
+            spec = fmt.get(name, ".4f") if isinstance(fmt, dict) else fmt
+            cells.append(format_value(value, spec))
+        writer.writerow(cells)
+    _atomic_write(path, buf.getvalue().encode("utf-8"))
+    return path
+
+
+def read_csv(path) -> tuple[list[str], list[list[str]]]:
+    """Read a CSV written by :func:`write_csv` or in ``data/published``: (header, rows).
+
+    Lines starting with ``#`` are comments and skipped.
+    """
+    with open(path, newline="", encoding="utf-8") as fh:
+        lines = [ln for ln in fh if not ln.startswith("#") and ln.strip()]
+    rows = list(csv.reader(lines))
+    if not rows:
+        raise ValueError(f"{path}: no header row")
+    return rows[0], rows[1:]
+
+
+def save_figure(fig, path, dpi: int = 150) -> Path:
+    """Save a matplotlib figure deterministically (PNG without timestamps), atomically."""
+    path = Path(path)
+    buf = io.BytesIO()
+    fmt = path.suffix.lstrip(".").lower() or "png"
+    metadata = {"Software": None} if fmt == "png" else {"Date": None} if fmt in ("svg", "pdf") else None
+    fig.savefig(buf, format=fmt, dpi=dpi, metadata=metadata, bbox_inches="tight")
+    _atomic_write(path, buf.getvalue())
+    return path

@@ -1,0 +1,266 @@
+"""Closed-loop simulation of a plant, a controller and a load disturbance.
+
+The plant sits behind a small interface, :class:`Plant`, so that the same controllers can
+later run against other plants (an identified model, or a nonlinear network simulated by
+ANDES). A plant advances by one step ``dt`` under a held control ΔPc and load ΔPL and
+reports a :class:`~lfc.control.Measurement`. :class:`LinearPlant` is the linear N-area
+model of :mod:`lfc.system`, advanced exactly by its zero-order-hold discretisation.
+
+The controller runs every ``controller.sample_time`` seconds, a multiple of ``dt``; its
+output is held in between (zero-order hold).
+"""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+import scipy.linalg
+
+from ._validation import check_positive
+from .control.base import Controller, Measurement
+from .disturbance import Disturbance, Zero
+from .system import PowerSystem
+from .trace import SIGNALS, Trace
+
+__all__ = ["Plant", "LinearPlant", "simulate", "SimulationDiverged", "zoh_discretise"]
+
+
+class SimulationDiverged(FloatingPointError):
+    """A simulated signal became non-finite or exceeded the divergence bound."""
+
+
+def zoh_discretise(A: np.ndarray, B: np.ndarray, dt: float):
+    """Exact zero-order-hold discretisation ``(Ad, Bd)`` of ``ẋ = A x + B u``.
+
+    Uses the block-matrix exponential expm([[A, B], [0, 0]] dt) = [[Ad, Bd], [0, I]]
+    (Van Loan), exact for inputs held constant over each step.
+    """
+    n, m = B.shape
+    block = np.zeros((n + m, n + m))
+    block[:n, :n], block[:n, n:] = A, B
+    phi = scipy.linalg.expm(block * dt)
+    return phi[:n, :n], phi[:n, n:]
+
+
+class Plant:
+    """Interface of a simulated plant.
+
+    Attributes
+    ----------
+    n_areas : int
+    dt : float
+        Integration step [s].
+    """
+
+    n_areas: int
+    dt: float
+
+    def reset(self) -> Measurement:
+        """Return to the initial (nominal) condition and measure it."""
+        raise NotImplementedError
+
+    def advance(self, control: np.ndarray, load: np.ndarray) -> Measurement:
+        """Advance one step ``dt`` with ΔPc = ``control`` and ΔPL = ``load`` held, then measure."""
+        raise NotImplementedError
+
+    def limit_control(self, control: np.ndarray) -> np.ndarray:
+        """The ΔPc actually applied (after actuator limits)."""
+        return control
+
+    def describe(self) -> str:
+        raise NotImplementedError
+
+
+class LinearPlant(Plant):
+    """The linear N-area system of :class:`~lfc.system.PowerSystem`, stepped exactly.
+
+    Between samples the state advances by the exact zero-order-hold discretisation of
+    (3.12). Optional nonlinearities:
+
+    - a generation-rate constraint (GRC) ``|dΔPm/dt| <= generation_rate_limit`` [pu/s]: after
+      each exact step the change of ΔPm is clipped to ±limit·dt (first-order accurate in dt;
+      exact when the constraint is inactive);
+    - amplitude limits on ΔPc, ``control_limits = (low, high)`` [pu].
+
+    Parameters
+    ----------
+    system : PowerSystem
+    dt : float, default 0.01
+        Plant step [s].
+    generation_rate_limit : float or None
+        GRC bound [pu/s]; None disables it.
+    control_limits : (float, float) or None
+        Bounds on the applied ΔPc [pu]; None disables them.
+    divergence_bound : float, default 1e6
+        A state whose magnitude exceeds this raises :class:`SimulationDiverged`.
+    """
+
+    def __init__(self, system: PowerSystem, dt: float = 0.01, *,
+                 generation_rate_limit: float | None = None,
+                 control_limits: tuple[float, float] | None = None,
+                 divergence_bound: float = 1e6):
+        if not isinstance(system, PowerSystem):
+            raise TypeError(f"The 'system' parameter of LinearPlant must be an "
+                            f"lfc.PowerSystem. Got {type(system).__name__} instead.")
+        self.system = system
+        self.n_areas = system.n_areas
+        self.dt = check_positive(dt, "dt", "LinearPlant")
+        if generation_rate_limit is not None:
+            generation_rate_limit = check_positive(generation_rate_limit,
+                                                   "generation_rate_limit", "LinearPlant")
+        self.generation_rate_limit = generation_rate_limit
+        if control_limits is not None:
+            low, high = (float(v) for v in control_limits)
+            if not low <= high:
+                raise ValueError("The 'control_limits' parameter of LinearPlant must satisfy "
+                                 f"low <= high. Got {control_limits!r} instead.")
+            control_limits = (low, high)
+        self.control_limits = control_limits
+        self.divergence_bound = check_positive(divergence_bound, "divergence_bound")
+        A, Bc, Bl, _ = system.matrices()
+        self._Ad, Bd = zoh_discretise(A, np.hstack([Bc, Bl]), self.dt)
+        self._Bc, self._Bl = Bd[:, :self.n_areas], Bd[:, self.n_areas:]
+        self._bias = system.bias
+        self._ties = system.tie_coefficients
+        self.x = np.zeros(4 * self.n_areas)
+
+    def _measure(self) -> Measurement:
+        s = self.x.reshape(self.n_areas, 4)
+        df = s[:, 2].copy()
+        dptie = s[:, 3].copy()
+        return Measurement(df=df, dPtie=dptie, ace=dptie + self._bias * df, dPm=s[:, 1].copy(),
+                           dPg=s[:, 0].copy(), neighbour_df=self._ties @ df)
+
+    def reset(self) -> Measurement:
+        self.x = np.zeros(4 * self.n_areas)
+        return self._measure()
+
+    def limit_control(self, control: np.ndarray) -> np.ndarray:
+        if self.control_limits is None:
+            return control
+        return np.clip(control, *self.control_limits)
+
+    def advance(self, control: np.ndarray, load: np.ndarray) -> Measurement:
+        x_new = self._Ad @ self.x + self._Bc @ control + self._Bl @ load
+        if self.generation_rate_limit is not None:
+            step = self.generation_rate_limit * self.dt
+            pm = slice(1, None, 4)
+            x_new[pm] = self.x[pm] + np.clip(x_new[pm] - self.x[pm], -step, step)
+        self.x = x_new
+        return self._measure()
+
+    def describe(self) -> str:
+        extras = []
+        if self.generation_rate_limit is not None:
+            extras.append(f"GRC {self.generation_rate_limit:g} pu/s")
+        if self.control_limits is not None:
+            extras.append(f"ΔPc in [{self.control_limits[0]:g}, {self.control_limits[1]:g}] pu")
+        tail = f", {', '.join(extras)}" if extras else ""
+        return f"linear {self.system.name}, exact ZOH, dt = {self.dt:g} s{tail}"
+
+
+def _check_divergence(plant, m: Measurement, t: float) -> None:
+    bound = getattr(plant, "divergence_bound", 1e6)
+    for name in ("df", "dPg", "dPm", "dPtie"):
+        v = getattr(m, name)
+        bad = ~np.isfinite(v) | (np.abs(v) > bound)
+        if np.any(bad):
+            i = int(np.flatnonzero(bad)[0])
+            raise SimulationDiverged(
+                f"simulation diverged at t = {t:.4g} s: {name} of area {i + 1} reached "
+                f"{v[i]:.4g} ({SIGNALS[name][0]}; bound {bound:g})"
+            )
+
+
+def simulate(system, controller: Controller | None = None,
+             disturbance: Disturbance | None = None, t_end: float = 30.0,
+             dt: float = 0.01, *, plant: Plant | None = None,
+             generation_rate_limit: float | None = None,
+             control_limits: tuple[float, float] | None = None,
+             metadata: dict | None = None) -> Trace:
+    """Simulate ``system`` under ``controller`` and a load ``disturbance``.
+
+    Parameters
+    ----------
+    system : PowerSystem or None
+        The system; a :class:`LinearPlant` is built from it unless ``plant`` is given.
+    controller : Controller or None
+        None simulates the uncontrolled system (ΔPc = 0, Fig. 3.11).
+    disturbance : Disturbance or None
+        Load change ΔPL(t); None means no disturbance.
+    t_end : float
+        Final time [s]. The trace has ``round(t_end / dt) + 1`` samples from t = 0.
+    dt : float
+        Plant step [s]; the controller's sample time must be a multiple of it.
+    plant : Plant, optional
+        Any plant implementing :class:`Plant`; overrides ``system``'s linear plant.
+    generation_rate_limit, control_limits
+        Passed to :class:`LinearPlant`.
+    metadata : dict, optional
+        Extra entries for ``Trace.metadata`` (e.g. the case name).
+
+    Returns
+    -------
+    Trace
+        Row k holds the state at ``t[k]`` and the control and load applied over
+        ``[t[k], t[k] + dt)``.
+
+    Raises
+    ------
+    SimulationDiverged
+        If a state becomes non-finite or exceeds the plant's divergence bound; the message
+        names the time and the signal.
+    """
+    if plant is None:
+        plant = LinearPlant(system, dt, generation_rate_limit=generation_rate_limit,
+                            control_limits=control_limits)
+    dt = plant.dt
+    t_end = check_positive(t_end, "t_end", "simulate")
+    n_areas = plant.n_areas
+    if disturbance is None:
+        disturbance = Zero(n_areas)
+    if disturbance.n_areas != n_areas:
+        raise ValueError(f"The 'disturbance' parameter of simulate is for "
+                         f"{disturbance.n_areas} areas; the plant has {n_areas}.")
+    ratio = 1
+    if controller is not None:
+        if controller.n_areas != n_areas:
+            raise ValueError(f"The 'controller' parameter of simulate serves "
+                             f"{controller.n_areas} areas; the plant has {n_areas}.")
+        ratio = int(round(controller.sample_time / dt))
+        if ratio < 1 or abs(ratio * dt - controller.sample_time) > 1e-9 * max(1.0, ratio):
+            raise ValueError(f"controller sample time {controller.sample_time:g} s is not a "
+                             f"multiple of the plant step dt = {dt:g} s")
+        controller.reset()
+    n_steps = int(round(t_end / dt)) + 1
+    t = np.arange(n_steps) * dt
+    load = disturbance.sample(t)
+    rec = {name: np.empty((n_steps, n_areas)) for name in ("df", "dPg", "dPm", "dPtie", "ace", "u")}
+    u = np.zeros(n_areas)
+    start = time.perf_counter()
+    m = plant.reset()
+    for k in range(n_steps):
+        if controller is not None and k % ratio == 0:
+            u = plant.limit_control(controller.step(t[k], m))
+        rec["df"][k], rec["dPg"][k], rec["dPm"][k] = m.df, m.dPg, m.dPm
+        rec["dPtie"][k], rec["ace"][k], rec["u"][k] = m.dPtie, m.ace, u
+        if k + 1 < n_steps:
+            m = plant.advance(u, load[k])
+            _check_divergence(plant, m, t[k + 1])
+    wall = time.perf_counter() - start
+    meta = {
+        "system": getattr(system, "name", None) if system is not None else None,
+        "plant": plant.describe(),
+        "disturbance": disturbance.describe(),
+        "controller": controller.describe() if controller is not None else "none",
+        "seeds": list(disturbance.seeds) + list(getattr(controller, "seeds", [])),
+        "dt": dt,
+        "t_end": float(t[-1]),
+        "wall_time": wall,
+        "controller_compute_time": float(np.sum(controller.compute_times_)) if controller else 0.0,
+    }
+    meta.update(metadata or {})
+    extras = controller.extras() if controller is not None and hasattr(controller, "extras") else {}
+    return Trace(t, rec["df"], rec["dPg"], rec["dPm"], rec["dPtie"], rec["ace"], rec["u"], load,
+                 extras=extras, metadata=meta)
