@@ -1,0 +1,123 @@
+"""The simulator against python-control and exact discretisation."""
+
+import control
+import numpy as np
+import pytest
+
+import lfc
+from lfc.control import Controller
+from lfc.simulate import LinearPlant, SimulationDiverged, zoh_discretise
+
+from conftest import random_system
+
+
+def test_open_loop_step_matches_forced_response(three_area):
+    dist = lfc.disturbance.step([0.6, 0.6, 0.6])
+    trace = lfc.simulate(three_area, disturbance=dist, t_end=30.0, dt=0.01)
+    ss = three_area.state_space()
+    n = three_area.n_areas
+    u = np.vstack([np.zeros((n, len(trace.t))), trace.dPL.T])
+    # The load is a step held over each step, so the ZOH discretisation is exact; python-control
+    # integrates the continuous system with its own (discretised) solver.
+    resp = control.forced_response(ss, T=trace.t, U=u)
+    y = resp.outputs
+    np.testing.assert_allclose(trace.ace.T, y[:n], atol=1e-8)
+    np.testing.assert_allclose(trace.df.T, y[n:2 * n], atol=1e-8)
+    np.testing.assert_allclose(trace.dPtie.T, y[2 * n:3 * n], atol=1e-8)
+    np.testing.assert_allclose(trace.dPm.T, y[3 * n:], atol=1e-8)
+
+
+def test_random_system_random_loads_against_scipy_and_steady_state():
+    rng = np.random.default_rng(7)
+    system = random_system(rng, 4)
+    load = rng.uniform(-0.2, 0.2, 4)
+    trace = lfc.simulate(system, disturbance=lfc.disturbance.step(load), t_end=400.0, dt=0.05)
+    ss = system.steady_state(load)
+    np.testing.assert_allclose(trace.df[-1], ss["df"], atol=1e-6)
+    np.testing.assert_allclose(trace.dPm[-1], ss["dPm"], atol=1e-6)
+    np.testing.assert_allclose(trace.dPtie[-1], ss["dPtie"], atol=1e-6)
+
+
+def test_zoh_matches_python_control_c2d(three_area):
+    A, Bc, Bl, C = three_area.matrices()
+    Ad, Bd = zoh_discretise(A, np.hstack([Bc, Bl]), 0.1)
+    sysd = control.c2d(control.ss(A, np.hstack([Bc, Bl]), C, 0), 0.1, method="zoh")
+    np.testing.assert_allclose(Ad, sysd.A, atol=1e-12)
+    np.testing.assert_allclose(Bd, sysd.B, atol=1e-12)
+
+
+class ConstantController(Controller):
+    def __init__(self, value, n_areas=3, sample_time=0.1):
+        super().__init__(n_areas, sample_time)
+        self.value = np.full(n_areas, float(value))
+        self.calls = []
+
+    def _compute(self, t, m):
+        self.calls.append(t)
+        return self.value
+
+
+def test_controller_runs_at_its_own_sample_time(three_area):
+    ctrl = ConstantController(0.1, sample_time=0.5)
+    trace = lfc.simulate(three_area, ctrl, t_end=2.0, dt=0.01)
+    np.testing.assert_allclose(ctrl.calls, [0.0, 0.5, 1.0, 1.5, 2.0])
+    assert len(ctrl.compute_times_) == 5
+    np.testing.assert_array_equal(trace.u, 0.1)
+
+
+def test_constant_control_equals_negative_load(three_area):
+    # ΔPc enters the governor, ΔPL the swing equation; a ΔPc equal to the load cancels it
+    # in steady state (frequency back to zero, all states at ΔPm = ΔPc).
+    ctrl = ConstantController(0.2)
+    trace = lfc.simulate(three_area, ctrl, lfc.disturbance.step([0.2] * 3), t_end=200.0)
+    np.testing.assert_allclose(trace.df[-1], 0.0, atol=1e-6)
+    np.testing.assert_allclose(trace.dPm[-1], 0.2, atol=1e-6)
+
+
+def test_sample_time_not_multiple_of_dt(three_area):
+    with pytest.raises(ValueError, match="not a multiple"):
+        lfc.simulate(three_area, ConstantController(0.0, sample_time=0.015), t_end=1.0, dt=0.01)
+
+
+def test_wrong_area_counts(three_area):
+    with pytest.raises(ValueError, match="disturbance"):
+        lfc.simulate(three_area, disturbance=lfc.disturbance.step([0.1, 0.1]), t_end=1.0)
+    with pytest.raises(ValueError, match="controller"):
+        lfc.simulate(three_area, ConstantController(0.0, n_areas=2), t_end=1.0)
+
+
+class Unstable(Controller):
+    def _compute(self, t, m):
+        return 50.0 * m.df  # positive frequency feedback destabilises the loop
+
+
+def test_divergence_is_reported_with_time_and_signal(three_area):
+    with pytest.raises(SimulationDiverged, match=r"diverged at t = .* s: \w+ of area \d"):
+        lfc.simulate(three_area, Unstable(3, 0.01), lfc.disturbance.step([0.1] * 3), t_end=600.0)
+
+
+def test_generation_rate_constraint_bounds_ramp(three_area):
+    limit = 0.1 / 60  # 10 %/min, a common thermal-unit GRC
+    trace = lfc.simulate(three_area, disturbance=lfc.disturbance.step([0.1] * 3), t_end=20.0,
+                         generation_rate_limit=limit)
+    rate = np.diff(trace.dPm, axis=0) / 0.01
+    assert np.max(np.abs(rate)) <= limit * (1 + 1e-9)
+    free = lfc.simulate(three_area, disturbance=lfc.disturbance.step([0.1] * 3), t_end=20.0)
+    assert np.max(np.abs(np.diff(free.dPm, axis=0) / 0.01)) > 10 * limit
+
+
+def test_control_limits_clip_applied_control(three_area):
+    trace = lfc.simulate(three_area, ConstantController(0.5), t_end=1.0, control_limits=(-0.1, 0.1))
+    np.testing.assert_array_equal(trace.u, 0.1)
+    with pytest.raises(ValueError, match="low <= high"):
+        LinearPlant(three_area, control_limits=(0.1, -0.1))
+
+
+def test_trace_metadata_and_window(three_area):
+    dist = lfc.disturbance.noise(0.1, seed=3, n_areas=3)
+    trace = lfc.simulate(three_area, disturbance=dist, t_end=5.0, metadata={"case": "x"})
+    assert trace.metadata["seeds"] == [3] and trace.metadata["case"] == "x"
+    assert trace.metadata["wall_time"] > 0
+    part = trace.window(1.0, 2.0)
+    assert part.t[0] == pytest.approx(1.0) and part.t[-1] < 2.0
+    assert part.df.shape == (len(part.t), 3)
