@@ -23,7 +23,8 @@ from .disturbance import Disturbance, Zero
 from .system import PowerSystem
 from .trace import SIGNALS, Trace
 
-__all__ = ["Plant", "LinearPlant", "simulate", "SimulationDiverged", "zoh_discretise"]
+__all__ = ["Plant", "LinearPlant", "simulate", "SimulationDiverged", "zoh_discretise",
+           "RECORD_SIGNALS"]
 
 
 class SimulationDiverged(FloatingPointError):
@@ -46,6 +47,10 @@ def zoh_discretise(A: np.ndarray, B: np.ndarray, dt: float):
 class Plant:
     """Interface of a simulated plant.
 
+    A plant holds its own state. ``simulate`` calls :meth:`reset` once, then alternates
+    :meth:`measure` (at controller samples) and :meth:`advance` (over the steps during which
+    the control is held). Records use the order :data:`RECORD_SIGNALS` = (ΔPg, ΔPm, Δf, ΔPtie).
+
     Attributes
     ----------
     n_areas : int
@@ -56,12 +61,32 @@ class Plant:
     n_areas: int
     dt: float
 
-    def reset(self) -> Measurement:
-        """Return to the initial (nominal) condition and measure it."""
+    def reset(self) -> None:
+        """Return to the initial (nominal) condition."""
         raise NotImplementedError
 
-    def advance(self, control: np.ndarray, load: np.ndarray) -> Measurement:
-        """Advance one step ``dt`` with ΔPc = ``control`` and ΔPL = ``load`` held, then measure."""
+    def measure(self) -> Measurement:
+        """What the controller measures now."""
+        raise NotImplementedError
+
+    def advance(self, control: np.ndarray, loads: np.ndarray) -> np.ndarray:
+        """Advance ``len(loads)`` steps of ``dt`` with ΔPc = ``control`` held.
+
+        Parameters
+        ----------
+        control : ndarray (n_areas,)
+        loads : ndarray (n_steps, n_areas)
+            ΔPL held over each step.
+
+        Returns
+        -------
+        ndarray (n_steps, 4, n_areas)
+            The signals (ΔPg, ΔPm, Δf, ΔPtie) after each step.
+        """
+        raise NotImplementedError
+
+    def area_control_error(self, df: np.ndarray, dptie: np.ndarray) -> np.ndarray:
+        """ACE = ΔPtie + β Δf (3.11) for signal histories (n_steps, n_areas)."""
         raise NotImplementedError
 
     def limit_control(self, control: np.ndarray) -> np.ndarray:
@@ -70,6 +95,10 @@ class Plant:
 
     def describe(self) -> str:
         raise NotImplementedError
+
+
+#: Order of the signals in :meth:`Plant.advance` records.
+RECORD_SIGNALS = ("dPg", "dPm", "df", "dPtie")
 
 
 class LinearPlant(Plant):
@@ -125,30 +154,44 @@ class LinearPlant(Plant):
         self._ties = system.tie_coefficients
         self.x = np.zeros(4 * self.n_areas)
 
-    def _measure(self) -> Measurement:
+    def reset(self) -> None:
+        self.x = np.zeros(4 * self.n_areas)
+
+    def measure(self) -> Measurement:
         s = self.x.reshape(self.n_areas, 4)
         df = s[:, 2].copy()
         dptie = s[:, 3].copy()
         return Measurement(df=df, dPtie=dptie, ace=dptie + self._bias * df, dPm=s[:, 1].copy(),
                            dPg=s[:, 0].copy(), neighbour_df=self._ties @ df)
 
-    def reset(self) -> Measurement:
-        self.x = np.zeros(4 * self.n_areas)
-        return self._measure()
+    def area_control_error(self, df, dptie):
+        return dptie + self._bias * df
 
     def limit_control(self, control: np.ndarray) -> np.ndarray:
         if self.control_limits is None:
             return control
         return np.clip(control, *self.control_limits)
 
-    def advance(self, control: np.ndarray, load: np.ndarray) -> Measurement:
-        x_new = self._Ad @ self.x + self._Bc @ control + self._Bl @ load
-        if self.generation_rate_limit is not None:
+    def advance(self, control: np.ndarray, loads: np.ndarray) -> np.ndarray:
+        Ad = self._Ad
+        forcing = loads @ self._Bl.T + self._Bc @ control     # held inputs, all steps at once
+        out = np.empty((len(loads), 4 * self.n_areas))
+        x = self.x
+        if self.generation_rate_limit is None:
+            for k in range(len(loads)):
+                x = Ad @ x + forcing[k]
+                out[k] = x
+        else:
             step = self.generation_rate_limit * self.dt
             pm = slice(1, None, 4)
-            x_new[pm] = self.x[pm] + np.clip(x_new[pm] - self.x[pm], -step, step)
-        self.x = x_new
-        return self._measure()
+            for k in range(len(loads)):
+                x_new = Ad @ x + forcing[k]
+                x_new[pm] = x[pm] + np.clip(x_new[pm] - x[pm], -step, step)
+                x = x_new
+                out[k] = x
+        self.x = x
+        # (n_steps, n_areas, 4) -> (n_steps, 4, n_areas) in RECORD_SIGNALS order
+        return out.reshape(len(loads), self.n_areas, 4).transpose(0, 2, 1)
 
     def describe(self) -> str:
         extras = []
@@ -160,17 +203,17 @@ class LinearPlant(Plant):
         return f"linear {self.system.name}, exact ZOH, dt = {self.dt:g} s{tail}"
 
 
-def _check_divergence(plant, m: Measurement, t: float) -> None:
+def _check_divergence(plant, block: np.ndarray, t: np.ndarray) -> None:
+    """Raise if any recorded signal in ``block`` (n, 4, n_areas) is non-finite or too large."""
     bound = getattr(plant, "divergence_bound", 1e6)
-    for name in ("df", "dPg", "dPm", "dPtie"):
-        v = getattr(m, name)
-        bad = ~np.isfinite(v) | (np.abs(v) > bound)
-        if np.any(bad):
-            i = int(np.flatnonzero(bad)[0])
-            raise SimulationDiverged(
-                f"simulation diverged at t = {t:.4g} s: {name} of area {i + 1} reached "
-                f"{v[i]:.4g} ({SIGNALS[name][0]}; bound {bound:g})"
-            )
+    bad = ~np.isfinite(block) | (np.abs(block) > bound)
+    if np.any(bad):
+        k, s, i = np.argwhere(bad)[0]
+        name = RECORD_SIGNALS[s]
+        raise SimulationDiverged(
+            f"simulation diverged at t = {t[k]:.4g} s: {name} of area {i + 1} reached "
+            f"{block[k, s, i]:.4g} ({SIGNALS[name][0]}; bound {bound:g})"
+        )
 
 
 def simulate(system, controller: Controller | None = None,
@@ -236,18 +279,24 @@ def simulate(system, controller: Controller | None = None,
     n_steps = int(round(t_end / dt)) + 1
     t = np.arange(n_steps) * dt
     load = disturbance.sample(t)
-    rec = {name: np.empty((n_steps, n_areas)) for name in ("df", "dPg", "dPm", "dPtie", "ace", "u")}
+    record = np.empty((n_steps, 4, n_areas))
+    u_applied = np.zeros((n_steps, n_areas))
     u = np.zeros(n_areas)
     start = time.perf_counter()
-    m = plant.reset()
-    for k in range(n_steps):
-        if controller is not None and k % ratio == 0:
-            u = plant.limit_control(controller.step(t[k], m))
-        rec["df"][k], rec["dPg"][k], rec["dPm"][k] = m.df, m.dPg, m.dPm
-        rec["dPtie"][k], rec["ace"][k], rec["u"][k] = m.dPtie, m.ace, u
-        if k + 1 < n_steps:
-            m = plant.advance(u, load[k])
-            _check_divergence(plant, m, t[k + 1])
+    plant.reset()
+    record[0] = np.stack([getattr(plant.measure(), s) for s in RECORD_SIGNALS])
+    # Between controller samples the held control lets the plant advance a block of steps.
+    stride = ratio if controller is not None else n_steps
+    for k0 in range(0, n_steps, stride):
+        k1 = min(k0 + stride, n_steps)
+        if controller is not None:
+            u = plant.limit_control(controller.step(t[k0], plant.measure()))
+        u_applied[k0:k1] = u
+        k_end = min(k1, n_steps - 1)
+        if k_end > k0:
+            block = plant.advance(u, load[k0:k_end])
+            _check_divergence(plant, block, t[k0 + 1:k_end + 1])
+            record[k0 + 1:k_end + 1] = block
     wall = time.perf_counter() - start
     meta = {
         "system": getattr(system, "name", None) if system is not None else None,
@@ -262,5 +311,6 @@ def simulate(system, controller: Controller | None = None,
     }
     meta.update(metadata or {})
     extras = controller.extras() if controller is not None and hasattr(controller, "extras") else {}
-    return Trace(t, rec["df"], rec["dPg"], rec["dPm"], rec["dPtie"], rec["ace"], rec["u"], load,
-                 extras=extras, metadata=meta)
+    dpg, dpm, df, dptie = (record[:, s, :] for s in range(4))
+    ace = plant.area_control_error(df, dptie)
+    return Trace(t, df, dpg, dpm, dptie, ace, u_applied, load, extras=extras, metadata=meta)
