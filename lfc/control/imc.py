@@ -1,0 +1,311 @@
+"""Internal Model Control around any load-frequency controller, eqs. (4.29)-(4.31).
+
+Structure (Fig. 4.2). The internal model G runs in parallel with the plant and predicts the
+frequency deviations ŷ. Its input is a choice the thesis leaves open (``model_input``):
+
+- ``"net_power"`` (default): the measured power input of each area's swing equation,
+  ΔP = ΔPm − ΔPtie, so that G is the first-order model of eq. (4.32),
+  Δf[k+1] = A Δf[k] + B ΔP[k], whose continuous form 2H sΔf = ΔP − D Δf (2.11) gives
+  1/T = D/2H and K = 1/D. The text names "input power ΔP" and Δf as the model's input and
+  output (Sec. 4.4.1); d̂ is then the effect of the unmeasured load.
+- ``"control"``: the controller output u = ΔPc, the literal reading of Fig. 4.2 (the
+  model is fed the same command as the plant); G must then also represent governor and
+  turbine, and closed-loop data identify it poorly.
+
+The difference d̂ = y − ŷ is the disturbance estimate fed back. The inner controller (the
+MPC) acts on the model output corrected by the filtered estimate,
+
+    Δf_seen = ŷ + F d̂,        ACE_seen = ΔPtie + β Δf_seen,
+
+where F is a first-order IMC robustness filter with time constant ``filter_time_constant``
+(F = 1 when it is 0). Two properties of Garcia and Morari (1982) follow and are tested:
+
+- with F = 1 the inner controller sees exactly y, so the IMC loop equals the underlying
+  loop whatever G is (the IMC is a reparametrisation of feedback);
+- with an exact model (G = P) the closed-loop poles are those of the underlying loop
+  (dual stability: a stable filter and a stabilising inner controller suffice), and the
+  disturbance passes through F, whose unit DC gain gives zero offset.
+
+The model therefore matters through F and, in the adaptive-controller scenario, through the
+redesign of the inner controller from each identified model.
+
+Adaptive mode: every ``update_period`` seconds (1 s in the thesis) the identifier is
+updated with the samples since the last update (it keeps its own sliding window), and the
+internal model is replaced by the identified one when the identifier did not freeze. The
+two scenarios of the thesis:
+
+1. static controller, adaptive internal model (``redesign=None``);
+2. adaptive controller and model: ``redesign(controller, model)`` rebuilds the inner
+   controller from each new model.
+
+Array convention: the model maps ΔP or ΔPc (n_areas,) to Δf (n_areas,) at the controller's
+sample time.
+"""
+
+from __future__ import annotations
+
+from typing import Callable
+
+import control
+import numpy as np
+
+from .._validation import check_positive
+from ..trace import Series
+from .base import Controller, Measurement
+
+__all__ = ["IMC", "nominal_internal_model", "swing_parameters", "MODEL_INPUTS"]
+
+
+MODEL_INPUTS = ("net_power", "control")
+
+
+def nominal_internal_model(system, sample_time: float,
+                           model_input: str = "net_power") -> control.StateSpace:
+    """The internal model of ``system`` at ``sample_time`` built from its parameters.
+
+    ``"net_power"``: the swing equation of every area, 2H sΔf = ΔP − D Δf (2.11), discretised
+    exactly (ZOH): Δf[k+1] = a Δf[k] + b ΔP[k] with a = exp(−D Ts / 2H), b = (1 − a)/D
+    (b = Ts/2H when D = 0), the nominal value of eq. (4.32)-(4.33) (diagonal A and B).
+
+    ``"control"``: the whole interconnected system (3.12)-(3.17) from ΔPc to Δf with the load
+    input dropped, discretised exactly; G = P for the nominal plant (cases I-II) and a
+    mismatch when the plant is changed (case III).
+    """
+    n = system.n_areas
+    if model_input == "net_power":
+        m, d = system.parameter("inertia_2h"), system.parameter("damping")
+        a = np.exp(-d * sample_time / m)
+        b = np.where(d > 0, (1 - a) / np.where(d > 0, d, 1.0), sample_time / m)
+        return control.ss(np.diag(a), np.diag(b), np.eye(n), np.zeros((n, n)), sample_time)
+    if model_input != "control":
+        raise ValueError(f"The 'model_input' parameter must be one of {MODEL_INPUTS}. "
+                         f"Got {model_input!r} instead.")
+    A, Bc, _, _ = system.matrices()
+    C = np.zeros((n, 4 * n))
+    C[np.arange(n), 4 * np.arange(n) + 2] = 1.0
+    return control.c2d(control.ss(A, Bc, C, np.zeros((n, n))), sample_time, method="zoh")
+
+
+def swing_parameters(model: control.StateSpace):
+    """Inertia 2H and damping D per area from a first-order ``net_power`` model (4.32).
+
+    Inverts a = exp(−D Ts/2H), b = (1 − a)/D on the diagonal of A and B: D = (1 − a)/b and
+    2H = −D Ts / ln a. Returns ``(inertia_2h, damping)`` arrays, or ``None`` when a diagonal
+    is not physical (a ∉ (0, 1) or b <= 0), so that a caller keeps its previous design.
+    """
+    a = np.diag(np.asarray(model.A))[: model.noutputs]
+    b = np.diag(np.asarray(model.B))[: model.noutputs]
+    if model.nstates != model.noutputs or np.any(a <= 0) or np.any(a >= 1) or np.any(b <= 0):
+        return None
+    damping = (1 - a) / b
+    inertia_2h = -damping * model.dt / np.log(a)
+    return inertia_2h, damping
+
+
+class IMC(Controller):
+    """Internal Model Control wrapper (4.29)-(4.31), optionally adaptive.
+
+    Parameters
+    ----------
+    controller : Controller
+        The inner controller (MPC, LaguerreMPC, PI ...).
+    model : control.StateSpace
+        Initial internal model, discrete at ``controller.sample_time``, inputs ΔPc of every
+        area, outputs Δf of every area (e.g. :func:`nominal_internal_model`).
+    bias : array_like (n_areas,)
+        Frequency bias β used to recompute the ACE the inner controller sees (3.11).
+    model_input : {"net_power", "control"}, default "net_power"
+        The internal model's input: ΔP = ΔPm − ΔPtie (eq. 4.32) or ΔPc (Fig. 4.2).
+    identifier : lfc.ident.Identifier or None
+        When given, the internal model is re-identified online (adaptive mode).
+    intercept : bool, default True
+        Identify with a constant extra input, y[k+1] = A y[k] + B ΔP[k] + c, and drop c from
+        the internal model. A constant unmeasured load otherwise biases the regression
+        (it needs ΔP ≠ 0 at Δf = 0, which only an integrating A can fit); with c the load
+        step is absorbed and the remaining load noise is independent of the regressors.
+    update_period : float, default 1.0
+        Re-identification period [s] (every second in the thesis).
+    warmup : float, default 5.0
+        Seconds of data collected before the first identification.
+    filter_time_constant : float, default 0.0
+        IMC filter F = 1 / (λ s + 1), discretised at the sample time; 0 means F = 1.
+    redesign : callable (controller, model) -> None, optional
+        Scenario 2: called after every accepted new model to rebuild the inner controller.
+    """
+
+    def __init__(self, controller: Controller, model: control.StateSpace, bias, *,
+                 model_input: str = "net_power", identifier=None, intercept: bool = True, update_period: float = 1.0, warmup: float = 5.0,
+                 filter_time_constant: float = 0.0,
+                 redesign: Callable[[Controller, control.StateSpace], None] | None = None):
+        if not isinstance(controller, Controller):
+            raise TypeError("The 'controller' parameter of IMC must be an lfc Controller. "
+                            f"Got {type(controller).__name__} instead.")
+        super().__init__(controller.n_areas, controller.sample_time)
+        self.controller = controller
+        self.bias = np.asarray(bias, dtype=float).reshape(-1)
+        if self.bias.shape != (self.n_areas,):
+            raise ValueError(f"The 'bias' parameter of IMC must have {self.n_areas} entries. "
+                             f"Got {self.bias.shape} instead.")
+        if model_input not in MODEL_INPUTS:
+            raise ValueError(f"The 'model_input' parameter of IMC must be one of {MODEL_INPUTS}. "
+                             f"Got {model_input!r} instead.")
+        self.model_input = model_input
+        self._check_model(model)
+        self.initial_model = model
+        self.identifier = identifier
+        self.intercept = bool(intercept)
+        self.update_period = check_positive(update_period, "update_period", "IMC")
+        self.warmup = check_positive(warmup, "warmup", "IMC", allow_zero=True)
+        ratio = self.update_period / self.sample_time
+        if abs(ratio - round(ratio)) > 1e-9 or round(ratio) < 1:
+            raise ValueError("The 'update_period' parameter of IMC must be a multiple of the "
+                             f"controller sample time {self.sample_time:g} s. "
+                             f"Got {update_period!r} instead.")
+        self.filter_time_constant = check_positive(filter_time_constant, "filter_time_constant",
+                                                   "IMC", allow_zero=True)
+        self.redesign = redesign
+        self.reset()
+
+    def _check_model(self, model):
+        if not isinstance(model, control.StateSpace) or not control.isdtime(model, strict=True):
+            raise TypeError("The internal model of IMC must be a discrete control.StateSpace.")
+        if model.ninputs != self.n_areas or model.noutputs != self.n_areas:
+            raise ValueError(f"The internal model of IMC must map {self.n_areas} inputs to "
+                             f"{self.n_areas} outputs; got {model.ninputs} -> {model.noutputs}.")
+        if abs(model.dt - self.sample_time) > 1e-12:
+            raise ValueError(f"The internal model's sample time {model.dt:g} s differs from the "
+                             f"controller's {self.sample_time:g} s.")
+
+    @property
+    def seeds(self):
+        return list(getattr(self.identifier, "seeds", [])) + list(getattr(self.controller, "seeds", []))
+
+    def describe(self) -> str:
+        ident = type(self.identifier).__name__ if self.identifier is not None else "fixed model"
+        mode = "adaptive controller" if self.redesign else "static controller"
+        return (f"IMC[{self.controller.describe()}; model {self.model_input} -> df, {ident}; "
+                f"{mode}; F time constant {self.filter_time_constant:g} s]")
+
+    def reset(self) -> None:
+        super().reset()
+        self.controller.reset()
+        self.model = self.initial_model
+        self._x = np.zeros(self.model.nstates)
+        self._d_filtered = np.zeros(self.n_areas)
+        self._u_prev = np.zeros(self.n_areas)
+        self._u_hist: list[np.ndarray] = []
+        self._y_hist: list[np.ndarray] = []
+        self._k = 0
+        self._fitted = False
+        self._pending = 0
+        self.model_updates_: list[tuple[float, np.ndarray, float, bool]] = []
+
+    # -- the IMC law ------------------------------------------------------------------------
+    def _filter_gain(self) -> float:
+        if self.filter_time_constant == 0:
+            return 1.0
+        return 1.0 - np.exp(-self.sample_time / self.filter_time_constant)
+
+    def _compute(self, t: float, m: Measurement) -> np.ndarray:
+        A, B, C = self.model.A, self.model.B, self.model.C
+        # Parallel model, driven by the model input of the previous sample.
+        if self._k > 0:
+            self._x = A @ self._x + B @ self._u_prev
+        y_model = C @ self._x
+        d_hat = m.df - y_model                                        # d̂ = y − G u (Fig. 4.2)
+        g = self._filter_gain()
+        self._d_filtered = self._d_filtered + g * (d_hat - self._d_filtered)   # F d̂
+        df_seen = y_model + self._d_filtered
+        seen = Measurement(df=df_seen, dPtie=m.dPtie, ace=m.dPtie + self.bias * df_seen,
+                           dPm=m.dPm, dPg=m.dPg, neighbour_df=m.neighbour_df)
+        u = self.controller.step(t, seen)
+        p = u if self.model_input == "control" else m.dPm - m.dPtie
+        if self.identifier is not None:
+            self._u_hist.append(np.array(p, dtype=float))
+            self._y_hist.append(m.df.copy())
+            self._pending += 1
+            per_update = int(round(self.update_period / self.sample_time))
+            if self._pending >= per_update and t + 1e-9 >= self.warmup:
+                self._reidentify(t)
+        self._u_prev = np.array(p, dtype=float)
+        self._k += 1
+        return u
+
+    def _reidentify(self, t: float) -> None:
+        # Rows pair y[k] with the u[k] applied after it, as the ARX regressor (4.37) expects.
+        u = np.asarray(self._u_hist)
+        y = np.asarray(self._y_hist)
+        regressors = np.hstack([u, np.ones((len(u), 1))]) if self.intercept else u
+        ident = self.identifier
+        try:
+            if not self._fitted:
+                ident.fit(regressors, y)
+                self._fitted = True
+                frozen = False
+            else:
+                ident.update(regressors[-self._pending:], y[-self._pending:])
+                frozen = bool(ident.frozen_)
+        except ValueError:
+            # Data too poor to identify from (the identifier says so before estimating):
+            # keep the current model and try again at the next update.
+            frozen = True
+        self._pending = 0
+        if not frozen:
+            new = ident.to_state_space(self.sample_time)
+            n = self.n_areas
+            new = control.ss(new.A, new.B[:, :n], new.C, new.D[:, :n], self.sample_time)
+            if self._accept(new):
+                self._switch_model(new, u, y)
+                if self.redesign is not None:
+                    self.redesign(self.controller, new)
+            else:
+                frozen = True
+        excitation = float(getattr(ident, "excitation_", np.inf)) if self._fitted else np.inf
+        self.model_updates_.append((t, self._flat_params(), excitation, frozen))
+
+    def _accept(self, model) -> bool:
+        try:
+            self._check_model(model)
+        except (TypeError, ValueError):
+            return False
+        mats = (model.A, model.B, model.C, model.D)
+        if not all(np.all(np.isfinite(M)) for M in mats):
+            return False
+        # An unstable internal model would make d̂ grow without bound (IMC needs a stable G).
+        return bool(np.max(np.abs(np.linalg.eigvals(model.A))) < 1.0)
+
+    #: Samples replayed through a new model to initialise its state.
+    replay_samples = 300
+
+    def _switch_model(self, model, u, y) -> None:
+        # Re-run the new model over the recent inputs, from the state that matches the output
+        # measured at the start of the replay, so its state is consistent with what it has
+        # seen; the current sample's input (last row) has not been applied yet.
+        start = max(0, len(u) - 1 - self.replay_samples)
+        x = np.linalg.pinv(model.C) @ y[start]
+        for k in range(start, len(u) - 1):
+            x = model.A @ x + model.B @ u[k]
+        self.model = model
+        self._x = x
+
+    def _flat_params(self) -> np.ndarray:
+        return np.concatenate([np.ravel(self.model.A), np.ravel(self.model.B)])
+
+    def extras(self) -> dict:
+        """Model history for the trace: parameters, excitation and frozen flag per update."""
+        if not self.model_updates_:
+            return {}
+        t = np.array([e[0] for e in self.model_updates_])
+        sizes = {len(e[1]) for e in self.model_updates_}
+        out = {
+            "model/excitation": Series(t, [[min(e[2], 1e300)] for e in self.model_updates_],
+                                       ["condition number"]),
+            "model/frozen": Series(t, [[float(e[3])] for e in self.model_updates_], ["frozen"]),
+        }
+        if len(sizes) == 1:
+            n = sizes.pop()
+            if n <= 64:
+                out["model/parameters"] = Series(
+                    t, np.array([e[1] for e in self.model_updates_]),
+                    [f"theta[{j}]" for j in range(n)])
+        return out

@@ -1,0 +1,112 @@
+"""Internal Model Control (4.29)-(4.31): the Garcia-Morari properties and adaptation."""
+
+import control
+import numpy as np
+import pytest
+
+import lfc
+from lfc.control.imc import IMC, nominal_internal_model
+from lfc.control.pi import PI
+from lfc.ident import LeastSquares
+
+TS = 0.1
+
+
+def pi(system):
+    return PI(system, sample_time=TS)
+
+
+def bad_model(n):
+    # A deliberately wrong but stable internal model.
+    return control.ss(0.5 * np.eye(n), 0.3 * np.ones((n, n)), np.eye(n), np.zeros((n, n)), TS)
+
+
+def test_unit_filter_equals_underlying_controller_for_any_model(three_area):
+    dist = lfc.disturbance.step([0.2] * 3) + lfc.disturbance.noise(0.1, seed=4, n_areas=3)
+    plain = lfc.simulate(three_area, pi(three_area), dist, t_end=20.0)
+    for model in (nominal_internal_model(three_area, TS), bad_model(3)):
+        imc = IMC(pi(three_area), model, three_area.bias, filter_time_constant=0.0)
+        trace = lfc.simulate(three_area, imc, dist, t_end=20.0)
+        np.testing.assert_allclose(trace.u, plain.u, atol=1e-12)
+        np.testing.assert_allclose(trace.df, plain.df, atol=1e-12)
+
+
+def test_exact_model_disturbance_estimate_is_the_load_effect(three_area):
+    # With G = P and no disturbance the model output equals the plant output: d̂ = 0 and the
+    # filter is irrelevant; the IMC loop is then the underlying loop.
+    model = nominal_internal_model(three_area, TS)
+    imc = IMC(pi(three_area), model, three_area.bias, model_input="control", filter_time_constant=1.0)
+    ctrl_only = pi(three_area)
+    # Drive both with the same non-zero control by giving the PI an initial integrator kick
+    # through a short load pulse that ends before t = 0.5 s; afterwards d̂ must decay as the
+    # load effect does, and both loops must settle at the same (zero) state.
+    pulse = lfc.disturbance.step([0.1] * 3) + lfc.disturbance.step([-0.1] * 3, t0=0.5)
+    a = lfc.simulate(three_area, imc, pulse, t_end=120.0)
+    b = lfc.simulate(three_area, ctrl_only, pulse, t_end=120.0)
+    assert np.max(np.abs(a.df[-100:])) < 1e-4 and np.max(np.abs(b.df[-100:])) < 1e-4
+
+
+@pytest.mark.parametrize("tau", [0.3, 1.0, 3.0])
+def test_exact_model_zero_offset_and_stability_with_filter(three_area, tau):
+    model = nominal_internal_model(three_area, TS)
+    imc = IMC(pi(three_area), model, three_area.bias, filter_time_constant=tau)
+    trace = lfc.simulate(three_area, imc, lfc.disturbance.step([0.2] * 3), t_end=300.0)
+    # Zero offset: ACE and Δf return to zero and each area carries its own load.
+    np.testing.assert_allclose(trace.ace[-1], 0.0, atol=1e-4)
+    np.testing.assert_allclose(trace.df[-1], 0.0, atol=1e-4)
+    np.testing.assert_allclose(trace.dPm[-1], 0.2, atol=1e-3)
+    # The filter changes the transient (the model matters through F).
+    plain = lfc.simulate(three_area, pi(three_area), lfc.disturbance.step([0.2] * 3), t_end=300.0)
+    assert np.max(np.abs(trace.u - plain.u)) > 1e-4
+
+
+def test_case_iii_mismatch_is_applied_to_the_plant_only(three_area):
+    plant = three_area.with_areas(governor_time_constant=[0.09, 0.05, 0.08])
+    model = nominal_internal_model(three_area, TS)
+    imc = IMC(pi(three_area), model, three_area.bias, filter_time_constant=0.5)
+    trace = lfc.simulate(plant, imc, lfc.disturbance.step([0.2] * 3), t_end=10.0)
+    np.testing.assert_array_equal(imc.model.A, nominal_internal_model(three_area, TS).A)
+    # A mismatched plant makes the disturbance estimate differ from the exact-model run.
+    exact = lfc.simulate(three_area, IMC(pi(three_area), model, three_area.bias,
+                                         filter_time_constant=0.5),
+                         lfc.disturbance.step([0.2] * 3), t_end=10.0)
+    assert np.max(np.abs(trace.df - exact.df)) > 1e-4
+
+
+def test_adaptive_least_squares_updates_every_second(three_area):
+    dist = lfc.disturbance.step([0.2] * 3, t0=1.0) + lfc.disturbance.noise(0.1, seed=1, n_areas=3)
+    imc = IMC(pi(three_area), nominal_internal_model(three_area, TS), three_area.bias,
+              identifier=LeastSquares(window=300), update_period=1.0, warmup=5.0,
+              filter_time_constant=0.5)
+    trace = lfc.simulate(three_area, imc, dist, t_end=30.0)
+    times = [e[0] for e in imc.model_updates_]
+    np.testing.assert_allclose(np.diff(times), 1.0, atol=1e-9)
+    assert times[0] >= 5.0 - 1e-9
+    assert not all(e[3] for e in imc.model_updates_)       # some updates were accepted
+    assert imc.model.nstates == 3                          # first-order MIMO model (4.33)
+    assert np.all(np.isfinite(trace.df)) and "model/parameters" in trace.extras
+    assert np.max(np.abs(np.linalg.eigvals(imc.model.A))) < 1
+
+
+def test_no_excitation_freezes_and_keeps_the_initial_model(three_area):
+    model = nominal_internal_model(three_area, TS)
+    imc = IMC(pi(three_area), model, three_area.bias, identifier=LeastSquares(),
+              update_period=1.0, warmup=2.0, filter_time_constant=0.5)
+    trace = lfc.simulate(three_area, imc, None, t_end=10.0)
+    assert imc.model is model
+    assert all(e[3] for e in imc.model_updates_)
+    assert np.all(np.isfinite(trace.u)) and np.all(trace.u == 0)
+
+
+def test_validation(three_area):
+    model = nominal_internal_model(three_area, TS)
+    with pytest.raises(ValueError, match="update_period"):
+        IMC(pi(three_area), model, three_area.bias, update_period=0.25)
+    with pytest.raises(ValueError, match="filter_time_constant"):
+        IMC(pi(three_area), model, three_area.bias, filter_time_constant=-1)
+    with pytest.raises(ValueError, match="sample time"):
+        IMC(pi(three_area), nominal_internal_model(three_area, 0.2), three_area.bias)
+    with pytest.raises(ValueError, match="bias"):
+        IMC(pi(three_area), model, [0.3, 0.3])
+    with pytest.raises(TypeError, match="controller"):
+        IMC("mpc", model, three_area.bias)
