@@ -1,0 +1,40 @@
+"""Seed statistics against scipy and simulated coverage."""
+
+import numpy as np
+import pytest
+from scipy import stats as st
+
+from lfc.stats import mean_interval, paired_difference, verdict
+
+
+def test_interval_matches_scipy_t_interval():
+    x = np.random.default_rng(0).normal(1.0, 2.0, 25)
+    iv = mean_interval(x)
+    low, high = st.t.interval(0.95, len(x) - 1, loc=x.mean(), scale=st.sem(x))
+    assert iv.low == pytest.approx(low) and iv.high == pytest.approx(high)
+
+
+def test_coverage_is_about_95_percent():
+    rng = np.random.default_rng(1)
+    hits = sum(mean_interval(rng.normal(0.3, 1.0, 20)).contains(0.3) for _ in range(2000))
+    assert 0.93 < hits / 2000 < 0.97
+
+
+def test_verdicts():
+    rng = np.random.default_rng(2)
+    base = rng.normal(0, 1, 30)
+    smaller = paired_difference(base - 0.5, base + rng.normal(0, 0.01, 30))
+    assert verdict(smaller, -1) == "confirmed"
+    assert verdict(smaller, +1) == "not confirmed"
+    same = paired_difference(base + rng.normal(0, 0.1, 30), base)
+    assert verdict(same, -1) == "not confirmed" or same.high < 0
+    assert verdict(None, -1) == "not testable"
+    single = mean_interval([-0.01])
+    assert single.n == 1 and verdict(single, -1) == "confirmed"
+
+
+def test_bad_input():
+    with pytest.raises(ValueError, match="NaN"):
+        mean_interval([1.0, np.nan])
+    with pytest.raises(ValueError, match="length"):
+        paired_difference([1, 2], [1])
