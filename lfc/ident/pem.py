@@ -1,0 +1,363 @@
+"""Prediction-error identification of an innovations-form state-space model, eq. (4.38).
+
+The counterpart of MATLAB ``ssest`` (Sec. 4.4.2): the one-step predictor of the
+innovations model
+
+    x̂[k+1] = A x̂[k] + B u[k] + K e[k],   ŷ[k] = C x̂[k],   e[k] = y[k] - ŷ[k]
+
+i.e. x̂[k+1] = (A - K C) x̂[k] + B u[k] + K y[k], is fitted by minimising the sum of squared
+prediction errors V_N = Σ_k ||e[k]||² (4.38) with ``scipy.optimize.least_squares``.
+
+Parameterisation (identifiable)
+-------------------------------
+``n_states = m n_outputs`` (a multiple of the number of outputs). C = [I 0 ... 0] and A is in
+block observer-canonical form
+
+    A = [[A_1, I, 0, ..., 0],          B = [B_1; ...; B_m],  K = [K_1; ...; K_m]
+         [A_2, 0, I, ..., 0],
+         ...
+         [A_m, 0, 0, ..., 0]]
+
+with free blocks A_i (ny x ny), B (n x nu), K (n x ny). For m = 1 (the default,
+``n_states = n_outputs``) this is C = I with A, B, K full: the states are the measured
+frequency deviations, as in the first-order model (4.33). The form is the observer
+realisation of the MIMO ARMAX model with uniform observability indices m, so the
+parameters are unique for a generic system (no similarity transform keeps this structure).
+
+Initial guess
+-------------
+The least-squares ARX(m) estimate (eqs. 4.34-4.37 with m lags) with K = [A_1; ...; A_m].
+This K makes A - K C a nilpotent shift, so the initial predictor *is* the ARX one-step
+predictor (for m = 1 its loss equals :class:`~lfc.ident.LeastSquares`'s exactly) and it is
+always stable. (K = 0 would instead give the output-error predictor, a free-run simulation,
+whose loss is not the least-squares one.) The refinement is accepted only if A and A - K C
+are stable and the loss did not increase; otherwise the initial guess is kept, so the PEM
+loss is never worse than the initial guess's.
+"""
+
+from __future__ import annotations
+
+import warnings
+
+import numpy as np
+from scipy.optimize import least_squares
+
+from .base import Identifier, _check_int, equilibrated_condition
+
+__all__ = ["PredictionErrorSS"]
+
+_BIG = 1e10  # residual used where an unstable trial predictor overflows
+
+
+def _arx_lag_regressor(u, y, m):
+    """Rows φ_k = [y[k], ..., y[k-m+1], u[k], ..., u[k-m+1]], targets y[k+1], k = m-1..N-2."""
+    n = y.shape[0]
+    ys = [y[m - 1 - i: n - 1 - i] for i in range(m)]
+    us = [u[m - 1 - i: n - 1 - i] for i in range(m)]
+    return np.hstack(ys + us), y[m:]
+
+
+def _spectral_radius(M):
+    return float(np.max(np.abs(np.linalg.eigvals(M)))) if M.size else 0.0
+
+
+class PredictionErrorSS(Identifier):
+    """Innovations-form state-space model by prediction-error minimisation, eq. (4.38).
+
+    See the module docstring for the predictor, the identifiable parameterisation and the
+    initial guess. :meth:`update` appends the new samples to the stored data (sliding
+    ``window`` if set), warm-starts from the previous model (or from the ARX estimate of
+    the new window if that predicts better) and runs at most ``max_nfev_update``
+    evaluations.
+
+    Parameters
+    ----------
+    n_states : int or None, default None
+        Model order n; ``None`` means n = n_outputs (C = I). Must be a multiple of
+        n_outputs.
+    estimate_initial_state : bool, default False
+        Also estimate x̂[0]. Otherwise x̂[0] = C^+ y[0] = [y[0]; 0], which gives e[0] = 0.
+    max_nfev : int, default 200
+        Function evaluations of the optimiser in :meth:`fit` (finite-difference Jacobian
+        evaluations not counted).
+    max_nfev_update : int, default 20
+        Function evaluations per :meth:`update` (a bounded cost every second).
+    window : int or None, default None
+        Samples kept for :meth:`update` (``None``: all).
+    max_condition : float, default 1e8
+        Excitation threshold on the equilibrated ARX(m) regressor, see
+        :class:`~lfc.ident.base.Identifier`.
+
+    Attributes
+    ----------
+    A_ : ndarray (n_states, n_states)
+    B_ : ndarray (n_states, n_inputs)
+    C_ : ndarray (n_outputs, n_states), [I 0]
+    D_ : ndarray (n_outputs, n_inputs), zero
+    K_ : ndarray (n_states, n_outputs)
+        Predictor (Kalman) gain of the innovations model; an MPC observer may use it.
+    x0_ : ndarray (n_states,)
+        Initial state of the last fitted data.
+    loss_ : float
+        Mean of e[k]², k = 1..N-1, over all outputs (V_N of eq. 4.38 / number of terms).
+    initial_loss_ : float
+        The same loss for the initial guess of the last fit/update.
+    optimised_ : bool
+        Whether the optimiser's result was accepted (else the initial guess was kept).
+    nfev_ : int
+        Function evaluations used by the last optimisation.
+    """
+
+    def __init__(self, *, n_states=None, estimate_initial_state=False, max_nfev=200,
+                 max_nfev_update=20, window=None, max_condition=1e8):
+        self.n_states = n_states
+        self.estimate_initial_state = estimate_initial_state
+        self.max_nfev = max_nfev
+        self.max_nfev_update = max_nfev_update
+        self.window = window
+        self.max_condition = max_condition
+
+    # ------------------------------------------------------------------ parameters
+    def _validate_params(self):
+        owner = self._name()
+        _check_int(owner, "n_states", self.n_states, 1, allow_none=True)
+        if not isinstance(self.estimate_initial_state, (bool, np.bool_)):
+            raise TypeError(
+                f"The 'estimate_initial_state' parameter of {owner} must be a bool. "
+                f"Got {self.estimate_initial_state!r} instead."
+            )
+        _check_int(owner, "max_nfev", self.max_nfev, 1)
+        _check_int(owner, "max_nfev_update", self.max_nfev_update, 1)
+        _check_int(owner, "window", self.window, 2, allow_none=True)
+        self._check_max_condition()
+
+    def _validate_params_shapes(self):
+        ny = self.n_outputs_
+        n = ny if self.n_states is None else self.n_states
+        if n % ny != 0:
+            raise ValueError(
+                f"The 'n_states' parameter of PredictionErrorSS must be a multiple of "
+                f"n_outputs={ny} (block observer-canonical form). Got {n} instead."
+            )
+        self.n_states_ = n
+        self._m = n // ny
+
+    def _min_steps(self, n_inputs, n_outputs):
+        # ARX(m) needs m (n_outputs + n_inputs) regression rows after m - 1 lags.
+        n = n_outputs if self.n_states is None else int(self.n_states)
+        m = max(n // n_outputs, 1)
+        return m * (n_outputs + n_inputs) + m
+
+    def _pack(self, A, B, K, x0):
+        ny = self.n_outputs_
+        parts = [A[:, :ny].ravel(), B.ravel(), K.ravel()]
+        if self.estimate_initial_state:
+            parts.append(x0)
+        return np.concatenate(parts)
+
+    def _unpack_batch(self, thetas):
+        """Parameter vectors (P, n_par) -> A (P,n,n), B (P,n,nu), K (P,n,ny), x0 (P,n) or None."""
+        n, ny, nu = self.n_states_, self.n_outputs_, self.n_inputs_
+        P = thetas.shape[0]
+        i = 0
+        Acol = thetas[:, i: i + n * ny].reshape(P, n, ny)
+        i += n * ny
+        B = thetas[:, i: i + n * nu].reshape(P, n, nu)
+        i += n * nu
+        K = thetas[:, i: i + n * ny].reshape(P, n, ny)
+        i += n * ny
+        x0 = thetas[:, i: i + n] if self.estimate_initial_state else None
+        A = np.zeros((P, n, n))
+        A[:, :, :ny] = Acol
+        for j in range(self._m - 1):  # identity super-diagonal blocks (observer form)
+            A[:, j * ny:(j + 1) * ny, (j + 1) * ny:(j + 2) * ny] = np.eye(ny)
+        return A, B, K, x0
+
+    def _C(self):
+        C = np.zeros((self.n_outputs_, self.n_states_))
+        C[:, : self.n_outputs_] = np.eye(self.n_outputs_)
+        return C
+
+    def _default_x0(self, y0):
+        x0 = np.zeros(self.n_states_)
+        x0[: self.n_outputs_] = y0  # C^+ y0 for C = [I 0]
+        return x0
+
+    # ------------------------------------------------------------------ predictor
+    def _residuals_batch(self, thetas, u, y):
+        """Prediction errors e[1..N-1] for a batch of parameter vectors, (P, (N-1) ny)."""
+        ny = self.n_outputs_
+        A, B, K, x0 = self._unpack_batch(thetas)
+        P = thetas.shape[0]
+        F = A.copy()
+        F[:, :, :ny] -= K  # A - K C with C = [I 0]
+        G = np.concatenate([B, K], axis=2)
+        w = np.hstack([u, y])
+        Gw = np.einsum("pij,kj->kpi", G, w)  # (N, P, n): B u[k] + K y[k]
+        X = np.broadcast_to(self._default_x0(y[0]), (P, self.n_states_)).copy() \
+            if x0 is None else x0.copy()
+        n_steps = y.shape[0]
+        Yhat = np.empty((n_steps - 1, P, ny))
+        with np.errstate(all="ignore"):
+            for k in range(n_steps - 1):
+                X = np.einsum("pij,pj->pi", F, X) + Gw[k]  # x̂[k+1] = (A-KC) x̂ + B u + K y
+                Yhat[k] = X[:, :ny]  # ŷ[k+1] = C x̂[k+1]
+            E = y[1:, None, :] - Yhat  # e[k+1] = y[k+1] - ŷ[k+1]
+        E = np.nan_to_num(E, nan=_BIG, posinf=_BIG, neginf=-_BIG)
+        np.clip(E, -_BIG, _BIG, out=E)
+        return E.transpose(1, 0, 2).reshape(P, -1)
+
+    def _loss(self, theta, u, y):
+        return float(np.mean(self._residuals_batch(theta[None, :], u, y) ** 2))
+
+    def _arx_init(self, u, y):
+        """ARX(m) least-squares estimate in observer form with K = [A_1; ...; A_m]."""
+        m, ny, nu = self._m, self.n_outputs_, self.n_inputs_
+        phi, target = _arx_lag_regressor(u, y, m)
+        theta, *_ = np.linalg.lstsq(phi, target, rcond=None)  # eq. (4.36)
+        Acol = np.vstack([theta[i * ny:(i + 1) * ny].T for i in range(m)])
+        B = np.vstack([theta[m * ny + i * nu: m * ny + (i + 1) * nu].T for i in range(m)])
+        n = self.n_states_
+        A = np.zeros((n, n))
+        A[:, :ny] = Acol
+        for j in range(m - 1):
+            A[j * ny:(j + 1) * ny, (j + 1) * ny:(j + 2) * ny] = np.eye(ny)
+        return self._pack(A, B, Acol.copy(), self._default_x0(y[0]))
+
+    def _stable(self, theta):
+        A, _, K, _ = self._unpack_batch(theta[None, :])
+        F = A[0] - K[0] @ self._C()
+        return _spectral_radius(A[0]) < 1.0 and _spectral_radius(F) < 1.0
+
+    def _optimise(self, theta0, u, y, max_nfev):
+        """Refine θ0 by least squares on the stacked prediction errors (4.38)."""
+        loss0 = self._loss(theta0, u, y)
+        n_par = theta0.size
+
+        def fun(th):
+            return self._residuals_batch(th[None, :], u, y)[0]
+
+        def jac(th):
+            # Forward differences, all perturbed predictors run in one batched recursion.
+            h = np.sqrt(np.finfo(float).eps) * np.maximum(1.0, np.abs(th))
+            batch = np.vstack([th, th + np.diag(h)])
+            R = self._residuals_batch(batch, u, y)
+            return ((R[1:] - R[0]) / h[:, None]).T
+
+        n_res = (y.shape[0] - 1) * self.n_outputs_
+        method = "lm" if n_res >= n_par else "trf"
+        res = least_squares(fun, theta0, jac=jac, method=method, max_nfev=max_nfev)
+        self.nfev_ = int(res.nfev)
+        theta1 = res.x
+        loss1 = self._loss(theta1, u, y) if np.all(np.isfinite(theta1)) else np.inf
+        accepted = bool(np.isfinite(loss1) and loss1 <= loss0 and self._stable(theta1))
+        self.initial_loss_ = loss0
+        self.optimised_ = accepted
+        return (theta1, loss1) if accepted else (theta0, loss0)
+
+    def _set_model(self, theta, loss, y0):
+        A, B, K, x0 = self._unpack_batch(theta[None, :])
+        self.theta_ = theta.copy()
+        self.A_, self.B_, self.K_ = A[0], B[0], K[0]
+        self.x0_ = self._default_x0(y0) if x0 is None else x0[0].copy()
+        self.C_ = self._C()
+        self.D_ = np.zeros((self.n_outputs_, self.n_inputs_))
+        self.loss_ = loss
+        self.stable_ = _spectral_radius(self.A_) < 1.0
+
+    # ------------------------------------------------------------------ fit / update
+    def _fit(self, u, y):
+        phi, _ = _arx_lag_regressor(u, y, self._m)
+        cond = equilibrated_condition(phi)
+        if cond > self.max_condition:
+            self._raise_poor(cond)
+        theta, loss = self._optimise(self._arx_init(u, y), u, y, int(self.max_nfev))
+        self._set_model(theta, loss, y[0])
+        self.excitation_ = cond
+        if not self.stable_:
+            warnings.warn(
+                "PredictionErrorSS identified an unstable A (spectral radius >= 1); the "
+                "data may not come from a stable system.", RuntimeWarning, stacklevel=3,
+            )
+        self._u_buf, self._y_buf = self._trim(u, y)
+
+    def _trim(self, u, y):
+        if self.window is not None and u.shape[0] > self.window:
+            return u[-self.window:].copy(), y[-self.window:].copy()
+        return u.copy(), y.copy()
+
+    def _update(self, u_new, y_new):
+        self._u_buf, self._y_buf = self._trim(
+            np.vstack([self._u_buf, u_new]), np.vstack([self._y_buf, y_new])
+        )
+        u, y = self._u_buf, self._y_buf
+        if u.shape[0] < self._min_steps(self.n_inputs_, self.n_outputs_):
+            return self._freeze(np.inf)
+        phi, _ = _arx_lag_regressor(u, y, self._m)
+        cond = max(self._chunk_excitation(phi, u_new.shape[0]), equilibrated_condition(phi))
+        if cond > self.max_condition:
+            return self._freeze(cond)
+        warm = self.theta_.copy()
+        if self.estimate_initial_state:
+            warm[-self.n_states_:] = self._default_x0(y[0])  # x̂[0] of the new window
+        arx = self._arx_init(u, y)
+        theta0 = warm if self._loss(warm, u, y) <= self._loss(arx, u, y) else arx
+        theta, loss = self._optimise(theta0, u, y, int(self.max_nfev_update))
+        self._set_model(theta, loss, y[0])
+        return self._adapted(cond)
+
+    # ------------------------------------------------------------------ predictor API
+    def predict(self, u, y):
+        """One-step-ahead predictions ŷ[k+1|k] of the innovations predictor.
+
+        Row ``k`` is ``C x̂[k+1]`` with x̂[k+1] = (A - K C) x̂[k] + B u[k] + K y[k] and
+        x̂[0] = C^+ y[0] = [y[0]; 0]: it predicts ``y[k+1]`` from data up to sample k.
+        Compare ``predict(u, y)[:-1]`` with ``y[1:]``.
+
+        Parameters
+        ----------
+        u : array_like (n_steps, n_inputs)
+        y : array_like (n_steps, n_outputs)
+
+        Returns
+        -------
+        ndarray (n_steps, n_outputs)
+        """
+        self._check_fitted()
+        u, y = self._check_data(u, y, min_steps=1, fitted_shapes=True)
+        F = self.A_ - self.K_ @ self.C_
+        Gw = u @ self.B_.T + y @ self.K_.T
+        x = self._default_x0(y[0])
+        out = np.empty((y.shape[0], self.n_outputs_))
+        for k in range(y.shape[0]):
+            x = F @ x + Gw[k]  # x̂[k+1] = (A - K C) x̂[k] + B u[k] + K y[k]
+            out[k] = self.C_ @ x
+        return out
+
+    def simulate(self, u, y0):
+        """Free-run simulation x[k+1] = A x[k] + B u[k], y[k] = C x[k] (e = 0).
+
+        Row 0 is C x[0]; row ``k`` is driven by ``u[0..k-1]``, aligned with a measured
+        ``y`` whose first sample is ``y0``.
+
+        Parameters
+        ----------
+        u : array_like (n_steps, n_inputs)
+        y0 : array_like (n_outputs,) or (n_states,)
+            Initial output (x[0] = C^+ y0 = [y0; 0]) or, with n_states elements, the
+            initial state itself.
+
+        Returns
+        -------
+        ndarray (n_steps, n_outputs)
+        """
+        self._check_fitted()
+        u, y0 = self._check_sim(u, y0, n_init=self.n_states_)
+        x = y0.copy() if y0.size == self.n_states_ else self._default_x0(y0)
+        Bu = u @ self.B_.T
+        out = np.empty((u.shape[0], self.n_outputs_))
+        out[0] = self.C_ @ x
+        for k in range(u.shape[0] - 1):
+            x = self.A_ @ x + Bu[k]
+            out[k + 1] = self.C_ @ x
+        return out
