@@ -12,7 +12,7 @@ import nbformat
 import pytest
 from jupyter_client.kernelspec import KernelSpecManager
 
-from lfc._build import parse_value, run_notebook
+from lfc._build import main, parse_value, run_notebook
 
 REPO = Path(__file__).resolve().parents[1]
 NOTEBOOKS = sorted((REPO / "notebooks").glob("*.ipynb"))
@@ -104,7 +104,7 @@ def test_parse_value():
     assert parse_value("[1, 2]") == [1, 2] and parse_value("two_area") == "two_area"
 
 
-def test_run_success_replaces_build_dir(tiny, tmp_path):
+def test_run_success_replaces_build_dir(tiny, tmp_path, monkeypatch, capsys):
     build = tmp_path / "build"
     result = _cli("run", str(tiny), "--build-dir", str(build), "--kernel", KERNEL, cwd=tmp_path)
     assert result.returncode == 0, result.stderr
@@ -117,9 +117,10 @@ def test_run_success_replaces_build_dir(tiny, tmp_path):
     assert any("injected-parameters" in c.metadata.get("tags", []) for c in executed.cells)
 
     (out / "stale.txt").write_text("from an older run")
-    result = _cli("run", "notebooks/tiny.ipynb", "--build-dir", "build", "--fast",
-                  "-p", "value", "4", "--kernel", KERNEL, cwd=tmp_path)
-    assert result.returncode == 0, result.stderr
+    monkeypatch.chdir(tmp_path)
+    status = main(["run", "notebooks/tiny.ipynb", "--build-dir", "build", "--fast",
+                   "-p", "value", "4", "--kernel", KERNEL])
+    assert status == 0, capsys.readouterr().err
     assert (out / "figures" / "fig.png").read_bytes().endswith(b" 4")
     assert (out / "tables" / "fast.csv").read_text() == "fast\nTrue\n"
     assert not (out / "stale.txt").exists()  # replaced whole, not merged
@@ -127,30 +128,31 @@ def test_run_success_replaces_build_dir(tiny, tmp_path):
     assert list((build / ".tmp").iterdir()) == []  # no temp or trash directory left
 
 
-def test_run_failure_leaves_no_output(tiny, tmp_path):
+def test_run_failure_leaves_no_output(tiny, tmp_path, monkeypatch, capsys):
+    monkeypatch.chdir(tmp_path)
     build = tmp_path / "build"
     assert run_notebook(tiny, build, kernel_name=KERNEL, quiet=True)
     assert (build / "tiny").is_dir() and (build / "tiny.stamp").is_file()
 
-    result = _cli("run", "notebooks/tiny.ipynb", "--build-dir", "build", "-p", "fail", "True",
-                  "--kernel", KERNEL, cwd=tmp_path)
-    assert result.returncode != 0
-    lines = result.stderr.strip().splitlines()
-    failed = [line for line in lines if line.startswith("FAILED")]
-    assert len(failed) == 1, result.stderr
+    status = main(["run", "notebooks/tiny.ipynb", "--build-dir", "build", "-p", "fail", "True",
+                   "--kernel", KERNEL])
+    captured = capsys.readouterr()
+    assert status != 0
+    failed = [line for line in captured.err.splitlines() if line.startswith("FAILED")]
+    assert len(failed) == 1, captured.err
     assert re.match(r"FAILED notebooks/tiny\.ipynb after \d+\.\d s: RuntimeError: requested failure",
                     failed[0])
-    assert result.stdout == ""
+    assert captured.out == ""
     assert not (build / "tiny").exists()  # the stale result is gone too
     assert not (build / "tiny.stamp").exists()
     assert list((build / ".tmp").iterdir()) == []
     assert (build / ".failed" / "tiny.ipynb").is_file()  # kept for inspection only
 
 
-def test_run_missing_notebook_fails(tmp_path):
-    result = _cli("run", "nope", "--build-dir", "build", cwd=tmp_path)
-    assert result.returncode == 1
-    assert "FAILED nope" in result.stderr
+def test_run_missing_notebook_fails(tmp_path, monkeypatch, capsys):
+    monkeypatch.chdir(tmp_path)
+    assert main(["run", "nope", "--build-dir", "build"]) == 1
+    assert "FAILED nope" in capsys.readouterr().err
     assert not (tmp_path / "build").exists()
 
 

@@ -1,0 +1,86 @@
+# lfc build: .venv -> notebooks -> build/<stem>/ -> paper/generated -> paper/paper.pdf
+# GNU make 4.3. `make` (= `make paper`) is incremental: only notebooks whose inputs changed
+# are re-executed. `make NBFLAGS="--fast"` passes flags to `python -m lfc._build run`.
+
+SHELL := /bin/bash
+.SHELLFLAGS := -eu -o pipefail -c
+.DEFAULT_GOAL := paper
+.DELETE_ON_ERROR:
+MAKEFLAGS += --no-builtin-rules
+
+PYTHON3 ?= python3
+VENV := .venv
+PY := $(VENV)/bin/python
+ENV_STAMP := $(VENV)/.stamp
+BUILD := build
+NBFLAGS ?=
+
+NOTEBOOKS := $(wildcard notebooks/*.ipynb)
+STEMS := $(patsubst notebooks/%.ipynb,%,$(NOTEBOOKS))
+NB_STAMPS := $(patsubst %,$(BUILD)/%.stamp,$(STEMS))
+LFC_SOURCES := $(shell find lfc -name '*.py' 2>/dev/null)
+DATA_FILES := $(shell find data -type f 2>/dev/null)
+PAPER_SOURCES := $(wildcard paper/*.typ)
+PUBLISHED := $(wildcard data/published/*)
+
+# Reproducible PDF/figure metadata: the last commit time, unless set by the caller.
+ifeq ($(origin SOURCE_DATE_EPOCH),undefined)
+SOURCE_DATE_EPOCH := $(shell git log -1 --format=%ct 2>/dev/null)
+endif
+ifneq ($(strip $(SOURCE_DATE_EPOCH)),)
+export SOURCE_DATE_EPOCH
+endif
+
+.PHONY: paper notebooks test bench view lab clean distclean venv
+
+paper: paper/paper.pdf
+
+venv: $(ENV_STAMP)
+
+$(ENV_STAMP): environment.txt pyproject.toml
+	@echo "== venv: $(VENV) from environment.txt"
+	$(PYTHON3) -m venv $(VENV)
+	$(PY) -m pip install --quiet --disable-pip-version-check -r environment.txt
+	$(PY) -m pip install --quiet --disable-pip-version-check --no-deps -e .
+	$(PY) -m ipykernel install --sys-prefix --name lfc --display-name "Python (lfc)"
+	touch $@
+
+notebooks: $(NB_STAMPS)
+
+$(BUILD)/%.stamp: notebooks/%.ipynb $(LFC_SOURCES) $(DATA_FILES) $(ENV_STAMP)
+	@echo "== notebook: $<"
+	$(PY) -m lfc._build run $< --build-dir $(BUILD) $(NBFLAGS)
+
+paper/paper.pdf: $(NB_STAMPS) $(PAPER_SOURCES) $(PUBLISHED) $(ENV_STAMP)
+	@echo "== paper: collect $(BUILD)/*/{figures,tables} -> paper/generated"
+	$(PY) -m lfc._build collect --build-dir $(BUILD) --paper-dir paper --stems $(STEMS)
+	@echo "== paper: typst paper/paper.typ -> $@"
+	$(PY) -m lfc._build pdf --paper paper/paper.typ --out $@
+
+test: $(ENV_STAMP)
+	@echo "== test: pytest"
+	$(PY) -m pytest -q
+
+bench: $(ENV_STAMP)
+	@shopt -s nullglob; files=(benchmarks/bench_*.py); \
+	if (( $${#files[@]} == 0 )); then echo "== bench: no benchmarks/bench_*.py"; fi; \
+	for f in "$${files[@]}"; do echo "== bench: $$f"; $(PY) "$$f"; done
+
+view: $(ENV_STAMP)
+	@shopt -s nullglob; files=($(BUILD)/*/traces/*.rrd); \
+	if (( $${#files[@]} == 0 )); then \
+	  echo "== view: no traces in $(BUILD)/*/traces/*.rrd; run 'make paper' first"; exit 0; fi; \
+	echo "== view: $${#files[@]} trace(s) in rerun"; \
+	$(VENV)/bin/rerun "$${files[@]}"
+
+lab: $(ENV_STAMP)
+	@echo "== lab: jupyter lab notebooks/"
+	$(VENV)/bin/jupyter lab notebooks/
+
+clean:
+	@echo "== clean: $(BUILD)/ paper/generated paper/paper.pdf"
+	rm -rf $(BUILD) paper/generated paper/paper.pdf
+
+distclean: clean
+	@echo "== distclean: $(VENV)"
+	rm -rf $(VENV)
