@@ -44,6 +44,7 @@ sample time.
 
 from __future__ import annotations
 
+import time
 from typing import Callable
 
 import control
@@ -129,8 +130,18 @@ class IMC(Controller):
         Seconds of data collected before the first identification.
     filter_time_constant : float, default 0.0
         IMC filter F = 1 / (λ s + 1), discretised at the sample time; 0 means F = 1.
-    redesign : callable (controller, model) -> None, optional
-        Scenario 2: called after every accepted new model to rebuild the inner controller.
+    redesign : callable (controller, model) -> bool, optional
+        Scenario 2: called after every accepted new model to rebuild the inner controller;
+        returns whether the redesign was deployed.
+
+    Attributes
+    ----------
+    model_updates_ : list of (t, parameters, excitation, frozen)
+        One entry per re-identification.
+    reidentification_times_ : list of float
+        Wall time of each re-identification (identifier + redesign) [s].
+    n_redesigns_ : int
+        Redesigns deployed (scenario 2).
     """
 
     def __init__(self, controller: Controller, model: control.StateSpace, bias, *,
@@ -199,6 +210,8 @@ class IMC(Controller):
         self._fitted = False
         self._pending = 0
         self.model_updates_: list[tuple[float, np.ndarray, float, bool]] = []
+        self.reidentification_times_: list[float] = []
+        self.n_redesigns_ = 0
 
     # -- the IMC law ------------------------------------------------------------------------
     def _filter_gain(self) -> float:
@@ -237,6 +250,7 @@ class IMC(Controller):
         y = np.asarray(self._y_hist)
         regressors = np.hstack([u, np.ones((len(u), 1))]) if self.intercept else u
         ident = self.identifier
+        start = time.perf_counter()
         try:
             if not self._fitted:
                 ident.fit(regressors, y)
@@ -257,9 +271,10 @@ class IMC(Controller):
             if self._accept(new):
                 self._switch_model(new, u, y)
                 if self.redesign is not None:
-                    self.redesign(self.controller, new)
+                    self.n_redesigns_ += bool(self.redesign(self.controller, new))
             else:
                 frozen = True
+        self.reidentification_times_.append(time.perf_counter() - start)
         excitation = float(getattr(ident, "excitation_", np.inf)) if self._fitted else np.inf
         self.model_updates_.append((t, self._flat_params(), excitation, frozen))
 

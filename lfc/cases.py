@@ -1,0 +1,313 @@
+"""Chapter-4 case studies: MPC against the adaptive IMC-MPC over seeds.
+
+A study file (``data/experiments/ch4.toml``) holds the open choices: ``[simulation]``,
+``[cases.NAME]`` (load step, noise bound, plant changes), ``[controllers.NAME]`` (as in
+:mod:`lfc.experiments`), ``[imc]`` and ``[identifiers.NAME]``. :func:`load_study` validates it
+before anything runs; :func:`run_case` simulates one case for one controller and seed;
+:func:`response_metrics` computes the columns of Tables 4.1, 4.2, 4.4 and 4.5.
+"""
+
+from __future__ import annotations
+
+import time
+import tomllib
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from . import disturbance as ld
+from . import metrics
+from .control.imc import IMC, nominal_internal_model, swing_parameters
+from .control.mpc import discretise_area_models
+from .experiments import (ExperimentFileError, _check_controller, _check_table, _INT1, _NONNEG,
+                          _POS, build_controller)
+from .ident import (ExtremeLearningMachine, KalmanIdentifier, LeastSquares, PredictionErrorSS,
+                    RecursiveLeastSquares)
+from .simulate import simulate
+from .stats import mean_interval, paired_difference, verdict
+
+__all__ = ["load_study", "build_identifier", "case_plant", "case_disturbance", "build_imc",
+           "run_case", "response_metrics", "swing_redesign", "closed_loop_radius", "compare", "Comparison",
+           "IDENTIFIERS"]
+
+IDENTIFIERS = {
+    "least_squares": LeastSquares,
+    "recursive_least_squares": RecursiveLeastSquares,
+    "pem": PredictionErrorSS,
+    "elm": ExtremeLearningMachine,
+    "kalman": KalmanIdentifier,
+}
+_FLOAT_ANY = (lambda v: True, "any value")
+_SIM = {
+    "dt": ("float", _POS), "t_end": ("float", _POS), "seeds": ("int", _INT1),
+    "first_seed": ("int", (lambda v: v >= 0, ">= 0")),
+    "noise_distribution": ("choice:uniform,gaussian", None),
+    "noise_hold_time": ("float", _POS), "step_time": ("float", _NONNEG),
+}
+_CASE = {
+    "description": ("str", None), "step": ("float", _FLOAT_ANY), "noise": ("float", _NONNEG),
+    "governor_time_constant_change": ("floats", _FLOAT_ANY),
+}
+_IMC = {
+    "update_period": ("float", _POS), "window": ("float", _POS), "warmup": ("float", _NONNEG),
+    "model_input": ("choice:net_power,control", None), "intercept": ("bool", None),
+    "filter_time_constant": ("float", _NONNEG),
+}
+_IDENT = {
+    "least_squares": {"regularisation": ("float", _NONNEG), "window": ("int", _INT1)},
+    "recursive_least_squares": {"forgetting": ("float", _POS), "p0": ("float", _POS)},
+    "pem": {"n_states": ("int", _INT1), "window": ("int", _INT1), "max_nfev": ("int", _INT1),
+            "max_nfev_update": ("int", _INT1)},
+    "elm": {"n_hidden": ("int", _INT1), "regularisation": ("float", _POS),
+            "forgetting": ("float", _POS), "seed": ("int", (lambda v: v >= 0, ">= 0"))},
+    "kalman": {"forgetting": ("float", _POS), "process_noise": ("float", _NONNEG)},
+}
+
+
+def load_study(path) -> dict:
+    """Read and validate a chapter-4 study file; errors name the file and the field."""
+    path = Path(path)
+    src = str(path)
+    try:
+        with open(path, "rb") as fh:
+            data = tomllib.load(fh)
+    except FileNotFoundError:
+        raise ExperimentFileError(f"{src}: file not found") from None
+    except tomllib.TOMLDecodeError as exc:
+        raise ExperimentFileError(f"{src}: not valid TOML: {exc}") from None
+    allowed = {"simulation", "cases", "controllers", "imc", "identifiers"}
+    for key in data:
+        if key not in allowed:
+            raise ExperimentFileError(f"{src}: {key}: unknown key {key!r}; expected one of "
+                                      f"{sorted(allowed)}")
+    for key in allowed:
+        if key not in data:
+            raise ExperimentFileError(f"{src}: {key}: missing table")
+    simulation = _check_table(f"{src}: simulation", data["simulation"], _SIM)
+    for key in ("dt", "t_end", "seeds"):
+        if key not in simulation:
+            raise ExperimentFileError(f"{src}: simulation.{key}: missing field")
+    cases = {}
+    for name, raw in data["cases"].items():
+        case = _check_table(f"{src}: cases.{name}", raw, _CASE)
+        change = case.get("governor_time_constant_change")
+        if change is not None and not isinstance(change, list):
+            raise ExperimentFileError(f"{src}: cases.{name}.governor_time_constant_change: "
+                                      "must be a list, one value per area")
+        cases[name] = {"step": 0.0, "noise": 0.0, "description": name, **case}
+    controllers = {name: _check_controller(f"{src}: controllers.{name}", spec)
+                   for name, spec in data["controllers"].items()}
+    imc = _check_table(f"{src}: imc", data["imc"], _IMC)
+    identifiers = {}
+    for name, raw in data["identifiers"].items():
+        where = f"{src}: identifiers.{name}"
+        if not isinstance(raw, dict) or raw.get("kind") not in _IDENT:
+            raise ExperimentFileError(f"{where}.kind: must be one of {sorted(_IDENT)}; "
+                                      f"got {raw.get('kind') if isinstance(raw, dict) else raw!r}")
+        params = _check_table(where, {k: v for k, v in raw.items() if k != "kind"},
+                              _IDENT[raw["kind"]])
+        if "forgetting" in params and not params["forgetting"] <= 1:
+            raise ExperimentFileError(f"{where}.forgetting: must be in (0, 1]; "
+                                      f"got {params['forgetting']}")
+        identifiers[name] = {"kind": raw["kind"], **params}
+    return {"path": src, "simulation": simulation, "cases": cases, "controllers": controllers,
+            "imc": imc, "identifiers": identifiers}
+
+
+def build_identifier(spec: dict, seed_offset: int = 0):
+    """An unfitted identifier from one validated ``[identifiers.NAME]`` table.
+
+    ``seed_offset`` shifts an ELM's seed so that each simulation seed draws its own network.
+    """
+    params = {k: v for k, v in spec.items() if k != "kind"}
+    if spec["kind"] == "elm":
+        params["seed"] = params.get("seed", 0) + seed_offset
+    return IDENTIFIERS[spec["kind"]](**params)
+
+
+def case_plant(system, case: dict):
+    """The simulated plant of a case: ``system`` with the case's parameter changes (case III).
+
+    The change is applied to the plant only; controllers and internal models keep using the
+    nominal ``system``.
+    """
+    change = case.get("governor_time_constant_change")
+    if change is None:
+        return system
+    if len(change) != system.n_areas:
+        raise ValueError(f"governor_time_constant_change needs {system.n_areas} values; "
+                         f"got {len(change)}")
+    return system.with_areas(
+        governor_time_constant=list(system.parameter("governor_time_constant") + np.asarray(change)))
+
+
+def case_disturbance(study: dict, case: dict, n_areas: int, seed: int):
+    """Load disturbance of a case: a step of ``case['step']`` plus seeded bounded noise."""
+    sim = study["simulation"]
+    parts = []
+    if case["step"] != 0:
+        parts.append(ld.step([case["step"]] * n_areas, t0=sim.get("step_time", 0.0)))
+    if case["noise"] > 0:
+        parts.append(ld.noise(case["noise"], seed=seed, n_areas=n_areas,
+                              hold_time=sim.get("noise_hold_time", 0.1),
+                              distribution=sim.get("noise_distribution", "uniform")))
+    if not parts:
+        return ld.Zero(n_areas)
+    out = parts[0]
+    for p in parts[1:]:
+        out = out + p
+    return out
+
+
+def swing_redesign(system):
+    """Scenario 2: rebuild the inner MPC from each identified first-order model.
+
+    The identified diagonal (4.32) gives each area's inertia 2H and damping D
+    (:func:`lfc.control.imc.swing_parameters`); the area models (3.14)-(3.17) are rebuilt with
+    them (governor, turbine and ties nominal) and the MPC gains recomputed by ``set_models``.
+    A non-physical identification keeps the current design.
+    """
+    def redesign(controller, model):
+        params = swing_parameters(model)
+        if params is None:
+            return False
+        inertia_2h, damping = params
+        updated = system.with_areas(inertia_2h=list(inertia_2h), damping=list(damping))
+        previous = controller.models_
+        controller.set_models(discretise_area_models(updated, controller.sample_time))
+        # Safety: never deploy a design that does not stabilise the nominal plant.
+        if closed_loop_radius(system, controller) >= 1.0 - 1e-9:
+            controller.set_models(previous)
+            return False
+        return True
+    return redesign
+
+
+def closed_loop_radius(system, controller) -> float:
+    """Spectral radius of the nominal plant in closed loop with an unconstrained predictive
+    controller, excluding the tie-line invariant (Σ ΔPtie is conserved: eigenvalue 1).
+    """
+    from .simulate import zoh_discretise
+
+    A, Bc, _, C = system.matrices()
+    Ad, Bd = zoh_discretise(A, Bc, controller.sample_time)
+    n = system.n_areas
+    Ak, Bk, Ck, Dk = controller.as_state_space(C[:n])
+    closed = np.block([[Ad + Bd @ Dk, Bd @ Ck], [Bk, Ak]])
+    eig = np.linalg.eigvals(closed)
+    # Drop one eigenvalue at 1 per conserved quantity (one for the tie-line sum).
+    at_one = np.argsort(np.abs(eig - 1.0))[:1]
+    rest = np.delete(eig, at_one)
+    return float(np.max(np.abs(rest)))
+
+
+def build_imc(study: dict, system, controller_name: str, identifier_name: str | None,
+              *, scenario: str = "static", seed: int = 0, **overrides) -> IMC:
+    """The IMC-MPC of the study around a fresh controller ``controller_name``.
+
+    ``scenario`` is ``"static"`` (fixed MPC, adaptive internal model) or ``"adaptive"``
+    (the MPC is redesigned from every accepted model, :func:`swing_redesign`).
+    ``identifier_name=None`` keeps the nominal internal model fixed. ``overrides`` replace
+    ``[imc]`` entries (e.g. ``filter_time_constant``).
+    """
+    if scenario not in ("static", "adaptive"):
+        raise ValueError(f"The 'scenario' parameter must be 'static' or 'adaptive'. "
+                         f"Got {scenario!r} instead.")
+    options = {**study["imc"], **overrides}
+    inner = build_controller(system, study["controllers"][controller_name])
+    model_input = options.get("model_input", "net_power")
+    model = nominal_internal_model(system, inner.sample_time, model_input)
+    identifier = None
+    if identifier_name is not None:
+        identifier = build_identifier(study["identifiers"][identifier_name], seed_offset=seed)
+    intercept = options.get("intercept", True)
+    if identifier_name is not None and study["identifiers"][identifier_name]["kind"] == "elm":
+        intercept = False  # the hidden biases already represent a constant load
+    return IMC(inner, model, system.bias, model_input=model_input, identifier=identifier,
+               intercept=intercept, update_period=options.get("update_period", 1.0),
+               warmup=options.get("warmup", 5.0),
+               filter_time_constant=options.get("filter_time_constant", 0.0),
+               redesign=swing_redesign(system) if scenario == "adaptive" else None)
+
+
+def run_case(study: dict, system, case_name: str, controller, seed: int = 0,
+             t_end: float | None = None):
+    """Simulate one case with ``controller`` (a Controller) for one seed; returns the Trace."""
+    case = study["cases"][case_name]
+    plant = case_plant(system, case)
+    dist = case_disturbance(study, case, system.n_areas, seed)
+    sim = study["simulation"]
+    return simulate(plant, controller, dist, t_end=t_end or sim["t_end"], dt=sim["dt"],
+                    metadata={"case": case_name, "seed": seed})
+
+
+def _overshoot_beyond(t, y, final):
+    """Largest |y − final| after y first reaches ``final`` (whole signal when it starts there)."""
+    y0 = y[0]
+    if final == y0:
+        return float(np.max(np.abs(y - final)))
+    s = np.sign(final - y0)
+    reached = np.flatnonzero(s * (y - final) >= 0)
+    if len(reached) == 0:
+        return 0.0
+    return float(np.max(np.abs(y[reached[0]:] - final)))
+
+
+def response_metrics(trace, step: float) -> dict:
+    """Columns of Tables 4.1, 4.2, 4.4 and 4.5 for every area, as (n_areas,) arrays.
+
+    Definitions (the thesis gives none):
+
+    - ``df_overshoot``: max |Δf| [Hz] (the set point is 0);
+    - ``dPm_overshoot``: max |ΔPm − ΔPL_step| after ΔPm first reaches the area's load step
+      (the whole run when there is no step) [pu];
+    - ``*_decay_ratio``: second/first same-sign peak of the deviation from the set point
+      (:func:`lfc.metrics.peaks`, peaks below 10 % of the largest ignored);
+    - ``*_std``: sample standard deviation over the run;
+    - ``iae``, ``ise``, ``itae``: of Δf over the run (Table 4.5's "error").
+    """
+    t = trace.t
+    out = {}
+    n = trace.n_areas
+    out["df_overshoot"] = np.array(metrics.peak_deviation(t, trace.df))
+    out["dPm_overshoot"] = np.array([_overshoot_beyond(t, trace.dPm[:, i], step)
+                                     for i in range(n)])
+    for name, ref in (("df", 0.0), ("dPm", step)):
+        signal = trace.signal(name)
+        pk = metrics.peaks(t, signal, reference=ref, min_fraction=0.1)
+        out[f"{name}_decay_ratio"] = np.array([p.decay_ratio for p in pk])
+        out[f"{name}_std"] = np.asarray(metrics.standard_deviation(signal))
+    out["iae"] = np.asarray(metrics.iae(t, trace.df))
+    out["ise"] = np.asarray(metrics.ise(t, trace.df))
+    out["itae"] = np.asarray(metrics.itae(t, trace.df))
+    return out
+
+
+@dataclass
+class Comparison:
+    """Paired comparison of two controllers on one metric and area over seeds."""
+
+    metric: str
+    area: int
+    baseline: object      # Interval
+    candidate: object     # Interval
+    difference: object    # Interval of candidate − baseline
+
+    def verdict(self, claimed_sign: int) -> str:
+        return verdict(self.difference, claimed_sign)
+
+
+def compare(baseline_metrics: list[dict], candidate_metrics: list[dict]) -> list[Comparison]:
+    """Paired intervals for every metric and area (lists of :func:`response_metrics`, same seeds)."""
+    if len(baseline_metrics) != len(candidate_metrics) or not baseline_metrics:
+        raise ValueError("compare needs the same, non-zero number of runs on both sides")
+    out = []
+    for metric in baseline_metrics[0]:
+        a = np.array([m[metric] for m in baseline_metrics])
+        b = np.array([m[metric] for m in candidate_metrics])
+        for area in range(a.shape[1]):
+            out.append(Comparison(metric, area, mean_interval(a[:, area]),
+                                  mean_interval(b[:, area]),
+                                  paired_difference(b[:, area], a[:, area])))
+    return out
