@@ -85,6 +85,8 @@ def test_adaptive_least_squares_updates_every_second(three_area):
     assert not all(e[3] for e in imc.model_updates_)       # some updates were accepted
     assert imc.model.nstates == 3                          # first-order MIMO model (4.33)
     assert np.all(np.isfinite(trace.df)) and "model/parameters" in trace.extras
+    fit = trace.extras["model/fit"].values
+    assert fit.shape[1] == 3 and np.all(fit > 0) and np.all(fit <= 100)
     assert np.max(np.abs(np.linalg.eigvals(imc.model.A))) < 1
 
 

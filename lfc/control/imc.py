@@ -211,6 +211,7 @@ class IMC(Controller):
         self._pending = 0
         self.model_updates_: list[tuple[float, np.ndarray, float, bool]] = []
         self.reidentification_times_: list[float] = []
+        self.model_fit_: list[tuple[float, np.ndarray]] = []
         self.n_redesigns_ = 0
 
     # -- the IMC law ------------------------------------------------------------------------
@@ -275,8 +276,23 @@ class IMC(Controller):
             else:
                 frozen = True
         self.reidentification_times_.append(time.perf_counter() - start)
+        if self._fitted:
+            self._record_fit(t, regressors, y)
         excitation = float(getattr(ident, "excitation_", np.inf)) if self._fitted else np.inf
         self.model_updates_.append((t, self._flat_params(), excitation, frozen))
+
+    #: Samples of the most recent data on which the model fit is reported.
+    fit_window = 300
+
+    def _record_fit(self, t, regressors, y) -> None:
+        """One-step NRMSE fit [%] of the identifier's model on the recent data, per area."""
+        w = slice(max(0, len(y) - self.fit_window), len(y))
+        try:
+            fit = self.identifier.fit_percent(regressors[w], y[w], mode="predict")
+        except ValueError:   # constant output: the fit is undefined, record nothing
+            return
+        if np.all(np.isfinite(fit)):
+            self.model_fit_.append((t, np.asarray(fit, dtype=float)))
 
     def _accept(self, model) -> bool:
         try:
@@ -317,6 +333,10 @@ class IMC(Controller):
                                        ["condition number"]),
             "model/frozen": Series(t, [[float(e[3])] for e in self.model_updates_], ["frozen"]),
         }
+        if self.model_fit_:
+            out["model/fit"] = Series([f[0] for f in self.model_fit_],
+                                      [f[1] for f in self.model_fit_],
+                                      [f"area{i + 1}" for i in range(self.n_areas)], "%")
         if len(sizes) == 1:
             n = sizes.pop()
             if n <= 64:
