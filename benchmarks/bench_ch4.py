@@ -1,0 +1,63 @@
+"""Benchmark: adaptive IMC-MPC per case and identifier (Sec. 4.5).
+
+Baseline measured in the same run: the plain Laguerre MPC on the same case and seed. Also
+printed: the ratio against the thesis's CPU times (MPC 1.5509 s, adaptive IMC 6.6927 s for
+ELM case I, Intel i7 2.9 GHz, MATLAB 2016a, Sec. 4.5.2) and the time per re-identification.
+Target: the adaptive IMC case at least 20x faster than the thesis's 6.69 s. Prints only.
+"""
+
+from __future__ import annotations
+
+import time
+from pathlib import Path
+
+import numpy as np
+
+import lfc
+from lfc import cases
+from lfc.experiments import build_controller
+
+ROOT = Path(__file__).resolve().parents[1]
+THESIS_MPC, THESIS_IMC = 1.5509, 6.6927
+
+
+def timed(func, repeat=3):
+    best, out = np.inf, None
+    for _ in range(repeat):
+        start = time.perf_counter()
+        out = func()
+        best = min(best, time.perf_counter() - start)
+    return best, out
+
+
+def main():
+    system = lfc.load_system(ROOT / "data" / "systems" / "three_area.toml")
+    study = cases.load_study(ROOT / "data" / "experiments" / "ch4.toml")
+    t_end = study["simulation"]["t_end"]
+    print(f"adaptive IMC-MPC, {t_end:g} s per run, best of 3 (seed 0)")
+    print(f"{'case':8s} {'controller':28s} {'total [s]':>10s} {'per re-id [ms]':>15s} "
+          f"{'vs MPC':>8s} {'thesis 6.69 s / ours':>21s}")
+    for case, mpc_name, idents in (("pem_I", "mpc_pem", ("ls", "rls", "pem", "kalman")),
+                                   ("pem_III", "mpc_pem", ("pem",)),
+                                   ("elm_I", "mpc_elm", ("elm",))):
+        base, _ = timed(lambda: cases.run_case(study, system, case,
+                                               build_controller(system, study["controllers"][mpc_name])))
+        print(f"{case:8s} {'MPC (baseline)':28s} {base:10.3f} {'':>15s} {1.0:8.2f} "
+              f"{THESIS_MPC / base:20.0f}x (vs 1.55 s)")
+        for ident in idents:
+            for scenario in ("static", "adaptive"):
+                holder = {}
+
+                def run():
+                    imc = cases.build_imc(study, system, mpc_name, ident, scenario=scenario)
+                    holder["imc"] = imc
+                    return cases.run_case(study, system, case, imc)
+
+                total, _ = timed(run)
+                per = 1e3 * float(np.mean(holder["imc"].reidentification_times_))
+                print(f"{case:8s} {('IMC ' + ident + ' ' + scenario):28s} {total:10.3f} "
+                      f"{per:15.2f} {total / base:8.2f} {THESIS_IMC / total:20.0f}x")
+
+
+if __name__ == "__main__":
+    main()
