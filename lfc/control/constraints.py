@@ -1,0 +1,123 @@
+"""Constraints of a predictive controller, Sec. 4.2.3.
+
+Three kinds (Sec. 4.2.3, first list): bounds on the rate of change of the manipulated
+variable, du_min <= Δu <= du_max (per sample, the discrete form of the printed
+du_min <= u̇ <= du_max); bounds on its amplitude, u_min <= u <= u_max; and output bounds
+y_min − s_v <= y <= y_max + s_v made soft by a slack variable s_v >= 0 penalised in the cost.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+from .._validation import check_int, check_positive, check_real
+
+__all__ = ["Constraints"]
+
+
+@dataclass(frozen=True)
+class Constraints:
+    """Bounds imposed by :class:`~lfc.control.mpc.MPC` and
+    :class:`~lfc.control.laguerre.LaguerreMPC`, Sec. 4.2.3.
+
+    Every bound is a float [pu] applied to every area (every manipulated input / controlled
+    output), or None for no bound. Zero must lie inside the rate and amplitude bounds so
+    that "no change" is always feasible; this is what makes the fallback action of a
+    failed QP (the unconstrained move clipped to the bounds) feasible.
+
+    Parameters
+    ----------
+    du_min, du_max : float or None
+        Bounds on Δu(k + i) = u(k + i) − u(k + i − 1) per controller sample [pu].
+    u_min, u_max : float or None
+        Bounds on u(k + i) = ΔPc [pu].
+    y_min, y_max : float or None
+        Soft bounds on the controlled output (ACE) y(k + m) [pu].
+    slack_weight : float, default 100
+        ρ in the added cost ρ s_v² of the slack variable (one slack per controlled output,
+        shared by all its predicted bounds). Default principle: with q = r_w = 1, a 0.01 pu
+        excess of the ACE bound costs as much as a 0.1 pu control increment. Much larger ρ
+        makes the dual of the QP ill-conditioned (the output rows are nearly parallel) and
+        Hildreth's procedure slow to converge. Output bounds should be combined with rate
+        bounds: the first predicted outputs respond little to Δu(k) (the governor-turbine-
+        inertia lag), so output bounds alone can demand very large moves.
+    input_horizon : int, default 1
+        Rate and amplitude bounds are imposed on Δu(k + i), u(k + i) for
+        i = 0 .. input_horizon − 1 (capped at the control horizon of a classical MPC).
+    output_horizon : int or None, default None
+        Output bounds are imposed on y(k + m) for m = 1 .. output_horizon; None means the
+        whole prediction horizon.
+    """
+
+    du_min: float | None = None
+    du_max: float | None = None
+    u_min: float | None = None
+    u_max: float | None = None
+    y_min: float | None = None
+    y_max: float | None = None
+    slack_weight: float = 100.0
+    input_horizon: int = 1
+    output_horizon: int | None = None
+
+    def __post_init__(self):
+        for name in ("du_min", "du_max", "u_min", "u_max", "y_min", "y_max"):
+            value = getattr(self, name)
+            if value is not None:
+                object.__setattr__(self, name, check_real(value, name, "Constraints"))
+        for low, high in (("du_min", "du_max"), ("u_min", "u_max"), ("y_min", "y_max")):
+            lo, hi = getattr(self, low), getattr(self, high)
+            if lo is not None and hi is not None and lo > hi:
+                raise ValueError(f"The '{low}' parameter of Constraints must be <= '{high}'. "
+                                 f"Got {low} = {lo!r} > {high} = {hi!r} instead.")
+        for name in ("du_min", "u_min"):
+            v = getattr(self, name)
+            if v is not None and v > 0:
+                raise ValueError(f"The '{name}' parameter of Constraints must be <= 0 so that "
+                                 f"no change is feasible. Got {v!r} instead.")
+        for name in ("du_max", "u_max"):
+            v = getattr(self, name)
+            if v is not None and v < 0:
+                raise ValueError(f"The '{name}' parameter of Constraints must be >= 0 so that "
+                                 f"no change is feasible. Got {v!r} instead.")
+        object.__setattr__(self, "slack_weight",
+                           check_positive(self.slack_weight, "slack_weight", "Constraints"))
+        object.__setattr__(self, "input_horizon",
+                           check_int(self.input_horizon, "input_horizon", 1, "Constraints"))
+        if self.output_horizon is not None:
+            object.__setattr__(self, "output_horizon",
+                               check_int(self.output_horizon, "output_horizon", 1,
+                                         "Constraints"))
+
+    @property
+    def has_input_bounds(self) -> bool:
+        """True when a rate or amplitude bound is set."""
+        return any(v is not None for v in (self.du_min, self.du_max, self.u_min, self.u_max))
+
+    @property
+    def has_output_bounds(self) -> bool:
+        """True when an output bound is set."""
+        return self.y_min is not None or self.y_max is not None
+
+    def clip_move(self, du: float, u_prev: float) -> float:
+        """Fallback move: ``du`` clipped to the rate bounds, then u to the amplitude bounds.
+
+        With u_prev inside [u_min, u_max] and 0 inside [du_min, du_max] the result satisfies
+        both (the amplitude clip only moves u towards u_prev).
+        """
+        lo = -math.inf if self.du_min is None else self.du_min
+        hi = math.inf if self.du_max is None else self.du_max
+        u = u_prev + min(max(du, lo), hi)
+        lo = -math.inf if self.u_min is None else self.u_min
+        hi = math.inf if self.u_max is None else self.u_max
+        return min(max(u, lo), hi) - u_prev
+
+    def describe(self) -> str:
+        """Short description of the bounds that are set."""
+        parts = []
+        for label, lo, hi in (("Δu", self.du_min, self.du_max), ("u", self.u_min, self.u_max),
+                              ("y", self.y_min, self.y_max)):
+            if lo is not None or hi is not None:
+                parts.append(f"{label} in [{'-inf' if lo is None else f'{lo:g}'}, "
+                             f"{'inf' if hi is None else f'{hi:g}'}]")
+        return "; ".join(parts) if parts else "none"

@@ -1,0 +1,234 @@
+"""Hildreth's quadratic-programming procedure, eqs. (4.24)-(4.28).
+
+Solves the strictly convex QP
+
+    minimise  ½ xᵀ E x + xᵀ F    subject to  M x <= γ
+
+through its dual. With H = M E⁻¹ Mᵀ and K = γ + M E⁻¹ F the dual is
+
+    maximise  −½ λᵀ H λ − λᵀ K − ½ Fᵀ E⁻¹ F    subject to  λ >= 0,
+
+which Hildreth solves by coordinate ascent, one multiplier at a time (Wang 2009, *Model
+Predictive Control System Design and Implementation Using MATLAB*, Sec. 2.4, eq. 2.44):
+
+    w_i = −(k_i + Σ_{j<i} h_ij λ_j^{m+1} + Σ_{j>i} h_ij λ_j^m) / h_ii,   λ_i^{m+1} = max(0, w_i)
+
+and recovers the primal solution x = −E⁻¹(F + Mᵀ λ*) (4.27). The multipliers of the inactive
+constraints end at zero; those of the active set satisfy (4.28). The thesis prints only
+(4.24)-(4.28), not the iteration itself.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import scipy.linalg
+
+__all__ = ["HildrethResult", "hildreth"]
+
+
+@dataclass(frozen=True)
+class HildrethResult:
+    """Result of :func:`hildreth`.
+
+    Attributes
+    ----------
+    x : ndarray (n,)
+        Primal solution, eq. (4.27). When ``converged`` is False it is the primal point of the
+        last multiplier iterate (finite, but not a certified optimum).
+    lambda_ : ndarray (n_constraints,)
+        Lagrange multipliers λ* >= 0 (``lambda`` is a Python keyword).
+    converged : bool
+        True when the multipliers converged *and* x satisfies M x <= γ to the tolerance.
+    n_iter : int
+        Number of full sweeps over the multipliers (0 when the unconstrained optimum is
+        feasible).
+    active : ndarray of bool (n_constraints,)
+        Constraints with a positive multiplier (the active set of (4.26)-(4.28)).
+    max_violation : float
+        max(M x − γ, 0).
+    message : str
+        Why the iteration stopped.
+    """
+
+    x: np.ndarray
+    lambda_: np.ndarray
+    converged: bool
+    n_iter: int
+    active: np.ndarray
+    max_violation: float
+    message: str
+
+    @property
+    def lam(self) -> np.ndarray:
+        """Alias of :attr:`lambda_`."""
+        return self.lambda_
+
+
+# ``result.lambda_`` is the attribute; ``getattr(result, "lambda")`` works too.
+setattr(HildrethResult, "lambda", property(lambda self: self.lambda_,
+                                            doc="Alias of :attr:`lambda_`."))
+
+
+def _check_qp(E, F, M, gamma):
+    E = np.asarray(E, dtype=float)
+    if E.ndim != 2 or E.shape[0] != E.shape[1] or E.shape[0] == 0:
+        raise ValueError(f"The 'E' parameter of hildreth must be a square (n, n) matrix. "
+                         f"Got shape {E.shape} instead.")
+    n = E.shape[0]
+    F = np.asarray(F, dtype=float).reshape(-1)
+    if F.shape != (n,):
+        raise ValueError(f"The 'F' parameter of hildreth must have shape ({n},). "
+                         f"Got {F.shape} instead.")
+    M = np.asarray(M, dtype=float)
+    if M.ndim == 1 and M.size == n:
+        M = M.reshape(1, n)
+    if M.ndim != 2 or M.shape[1] != n:
+        raise ValueError(f"The 'M' parameter of hildreth must have shape (n_constraints, {n}). "
+                         f"Got {M.shape} instead.")
+    gamma = np.asarray(gamma, dtype=float).reshape(-1)
+    if gamma.shape != (M.shape[0],):
+        raise ValueError(f"The 'gamma' parameter of hildreth must have shape ({M.shape[0]},). "
+                         f"Got {gamma.shape} instead.")
+    for name, arr in (("E", E), ("F", F), ("M", M), ("gamma", gamma)):
+        if not np.all(np.isfinite(arr)):
+            raise ValueError(f"The '{name}' parameter of hildreth contains NaN or inf.")
+    scale = max(1.0, float(np.max(np.abs(E))))
+    if not np.allclose(E, E.T, rtol=0, atol=1e-10 * scale):
+        raise ValueError("The 'E' parameter of hildreth must be symmetric; "
+                         f"max |E - E^T| = {np.max(np.abs(E - E.T)):.3g}.")
+    try:
+        chol = scipy.linalg.cho_factor(0.5 * (E + E.T), lower=True, check_finite=False)
+    except np.linalg.LinAlgError:
+        raise ValueError("The 'E' parameter of hildreth must be positive definite "
+                         "(the QP must be strictly convex); Cholesky factorisation failed.") from None
+    if np.any(np.diag(chol[0]) <= 1e-12 * np.sqrt(scale)):
+        raise ValueError("The 'E' parameter of hildreth must be positive definite "
+                         "(the QP must be strictly convex); it is numerically singular.")
+    return E, F, M, gamma, chol
+
+
+def hildreth(E, F, M, gamma, *, max_iter: int = 500, tol: float = 1e-10,
+             feas_tol: float = 1e-9) -> HildrethResult:
+    """Solve min ½xᵀEx + xᵀF s.t. Mx <= γ by Hildreth's procedure, eqs. (4.24)-(4.28).
+
+    The unconstrained optimum x = −E⁻¹F is tried first and returned if it is feasible
+    (Wang 2009, Sec. 2.4). Otherwise the dual multipliers are updated by coordinate ascent
+    (see the module docstring). After each sweep the KKT conditions of x(λ) (4.27) are
+    checked: stationarity and λ >= 0 hold by construction, so the iteration stops as soon as
+    x is feasible (M x − γ <= feas_tol) and every constraint with λ_i > 0 is tight
+    (γ_i − M_i x <= feas_tol), or when the largest change of a multiplier in a sweep is below
+    ``tol`` (relative to max(1, max λ), Wang's criterion); ``max_iter`` bounds the sweeps.
+    The KKT test matters for degenerate duals (more active constraints than free
+    directions), where λ is not unique and may converge very slowly while x already has.
+
+    Parameters
+    ----------
+    E : array_like (n, n)
+        Symmetric positive-definite Hessian.
+    F : array_like (n,)
+        Linear term.
+    M : array_like (n_constraints, n)
+        Constraint matrix.
+    gamma : array_like (n_constraints,)
+        Constraint bounds γ.
+    max_iter : int, default 500
+        Maximum number of sweeps over all multipliers.
+    tol : float, default 1e-10
+        Tolerance on the multiplier change per sweep.
+    feas_tol : float, default 1e-9
+        Primal feasibility / complementarity tolerance, relative to max(1, max |γ|).
+
+    Returns
+    -------
+    HildrethResult
+        ``converged`` is True only when the final x satisfies the KKT conditions to
+        ``feas_tol``. It is False (and the result still finite) when the sweeps did not
+        converge, when the multipliers grew without bound (the signature of infeasible
+        constraints: the dual is then unbounded), or when x violates a constraint.
+
+    Raises
+    ------
+    ValueError
+        If shapes disagree, an input is not finite, or E is not symmetric positive definite.
+    """
+    if isinstance(max_iter, bool) or not isinstance(max_iter, (int, np.integer)) or max_iter < 1:
+        raise ValueError(f"The 'max_iter' parameter of hildreth must be an integer >= 1. "
+                         f"Got {max_iter!r} instead.")
+    for name, value in (("tol", tol), ("feas_tol", feas_tol)):
+        if isinstance(value, bool) or not isinstance(value, (int, float, np.floating)) \
+                or not (np.isfinite(value) and value > 0):
+            raise ValueError(f"The '{name}' parameter of hildreth must be a positive float. "
+                             f"Got {value!r} instead.")
+    E, F, M, gamma, chol = _check_qp(E, F, M, gamma)
+    E_inv_F = scipy.linalg.cho_solve(chol, F, check_finite=False)
+    E_inv_Mt = scipy.linalg.cho_solve(chol, M.T, check_finite=False)
+    return _hildreth_factored(E_inv_F, E_inv_Mt, M, gamma, M @ E_inv_Mt,
+                              max_iter=int(max_iter), tol=float(tol),
+                              feas_tol=float(feas_tol))
+
+
+def _hildreth_factored(E_inv_F, E_inv_Mt, M, gamma, H, *, max_iter, tol,
+                       feas_tol=1e-9) -> HildrethResult:
+    """Hildreth's iteration with E⁻¹F, E⁻¹Mᵀ and H = M E⁻¹ Mᵀ precomputed (no validation)."""
+    n_con = M.shape[0]
+    feas = feas_tol * max(1.0, float(np.max(np.abs(gamma), initial=0.0)))
+    x0 = -E_inv_F                                             # unconstrained optimum
+    if n_con == 0:
+        return HildrethResult(x0, np.zeros(0), True, 0, np.zeros(0, bool), 0.0,
+                              "no constraints")
+    viol0 = M @ x0 - gamma
+    if np.all(viol0 <= feas):
+        return HildrethResult(x0, np.zeros(n_con), True, 0, np.zeros(n_con, bool),
+                              max(0.0, float(viol0.max())), "unconstrained optimum is feasible")
+    K = gamma + M @ E_inv_F                                   # K = γ + M E⁻¹ F
+    h_diag = np.diag(H).copy()
+    degenerate = h_diag <= 1e-14 * max(1.0, float(np.max(np.abs(h_diag))))
+    if np.any(degenerate & (gamma < -feas)):
+        # a zero constraint row 0 <= γ_i with γ_i < 0 can never hold
+        return HildrethResult(x0, np.zeros(n_con), False, 0, np.zeros(n_con, bool),
+                              max(0.0, float(viol0.max())),
+                              "infeasible: a constraint row of M is zero but its γ is negative")
+    # v = K + Hλ = γ − M x(λ) is kept up to date: a multiplier that stays at zero costs one
+    # comparison, a changed one a rank-one update of v (the sweep is exact Gauss-Seidel).
+    lam = np.zeros(n_con)
+    v = K.copy()
+    H_cols = np.ascontiguousarray(H.T)
+    hd = h_diag.tolist()
+    skip = degenerate.tolist()
+    blowup = 1e12 * max(1.0, float(np.max(np.abs(K))))
+    message, n_iter = f"not converged in {max_iter} sweeps", 0
+    for n_iter in range(1, max_iter + 1):
+        change = 0.0
+        for i in range(n_con):
+            if skip[i]:
+                continue
+            old = lam[i]
+            # w_i = −(k_i + Σ_{j≠i} h_ij λ_j) / h_ii, λ_i = max(0, w_i) (Wang 2009, eq. 2.44)
+            w = old - v[i] / hd[i]
+            new = w if w > 0.0 else 0.0
+            d = new - old
+            if d != 0.0:
+                lam[i] = new
+                v += d * H_cols[i]
+                d = abs(d)
+                if d > change:
+                    change = d
+        big = float(lam.max())
+        if not np.isfinite(big) or big > blowup:
+            message = "multipliers diverge: the constraints are infeasible"
+            break
+        if v.min() >= -feas and np.all(v[lam > 0.0] <= feas):
+            message = "converged (KKT conditions hold)"
+            break
+        if change <= tol * max(1.0, big):
+            message = "multipliers converged"
+            break
+    x = -E_inv_F - E_inv_Mt @ lam                             # x = −E⁻¹(F + Mᵀλ*), (4.27)
+    slack = gamma - M @ x
+    viol = float(max(0.0, -slack.min()))
+    converged = viol <= feas and bool(np.all(slack[lam > 0.0] <= feas))
+    if not converged and message.startswith("multipliers converged"):
+        message = f"multipliers converged but the KKT conditions fail (violation {viol:.3g})"
+    return HildrethResult(x, lam, bool(converged), n_iter, lam > 0.0, viol, message)

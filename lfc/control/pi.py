@@ -1,0 +1,106 @@
+"""Decentralised PI load-frequency control on the area control error, Sec. 3.5a.
+
+Each area i applies ΔPc_i = Kp_i ACE_i + Ki_i ∫ ACE_i dt. The thesis (Sec. 3.5a) gives only
+the integral gains, about −0.3, −0.2 and −0.4 for areas 1-3; it gives no proportional gain, so
+the default is Kp = 0 (a pure integral controller, the classical LFC secondary loop).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .base import Controller, Measurement
+
+__all__ = ["PI"]
+
+
+def _per_area(value, n_areas: int, name: str) -> np.ndarray:
+    if isinstance(value, bool):
+        raise TypeError(f"The '{name}' parameter of PI must be a number or a sequence of "
+                        f"{n_areas} numbers. Got {value!r} instead.")
+    try:
+        arr = np.asarray(value, dtype=float)
+    except (TypeError, ValueError):
+        raise TypeError(f"The '{name}' parameter of PI must be a number or a sequence of "
+                        f"{n_areas} numbers. Got {value!r} instead.") from None
+    if arr.ndim == 0:
+        arr = np.full(n_areas, float(arr))
+    if arr.shape != (n_areas,):
+        raise ValueError(f"The '{name}' parameter of PI must have {n_areas} entries (one per "
+                         f"area). Got shape {arr.shape} instead.")
+    if not np.all(np.isfinite(arr)):
+        raise ValueError(f"The '{name}' parameter of PI must be finite. Got {arr} instead.")
+    return arr
+
+
+class PI(Controller):
+    """Discrete PI controller on the area control error of every area, Sec. 3.5a.
+
+    Discretisation (forward Euler): with samples ACE(k) at t_k = k·Ts,
+
+        I(k) = Ts Σ_{j<k} ACE(j),    ΔPc(k) = Kp ACE(k) + Ki I(k),
+
+    i.e. I(k) is the exact integral of the zero-order-held ACE samples up to t_k. With the
+    default Ts = 0.01 s (the plant step of the simulations) this emulates the thesis's
+    continuous PI.
+
+    Parameters
+    ----------
+    system_or_n_areas : PowerSystem or int
+        The system served (only its number of areas is used) or the number of areas.
+    integral_gain : float or sequence (n_areas,), default (−0.3, −0.2, −0.4)
+        Ki [pu/(pu s)], Sec. 3.5a. Negative: ACE > 0 (area exporting too much / frequency
+        high) lowers the set point.
+    proportional_gain : float or sequence (n_areas,), default 0
+        Kp [pu/pu]; not given in the thesis.
+    sample_time : float, default 0.01
+        Ts [s].
+
+    Attributes
+    ----------
+    integral_ : ndarray (n_areas,)
+        ∫ ACE dt accumulated so far [pu s].
+    """
+
+    def __init__(self, system_or_n_areas, *, integral_gain=(-0.3, -0.2, -0.4),
+                 proportional_gain=0.0, sample_time: float = 0.01):
+        n_areas = getattr(system_or_n_areas, "n_areas", system_or_n_areas)
+        super().__init__(n_areas, sample_time)
+        self.integral_gain = _per_area(integral_gain, self.n_areas, "integral_gain")
+        self.proportional_gain = _per_area(proportional_gain, self.n_areas, "proportional_gain")
+        self.integral_ = np.zeros(self.n_areas)
+
+    def reset(self) -> None:
+        super().reset()
+        self.integral_ = np.zeros(self.n_areas)
+
+    def _compute(self, t: float, measurement: Measurement) -> np.ndarray:
+        ace = measurement.ace
+        u = self.proportional_gain * ace + self.integral_gain * self.integral_
+        self.integral_ = self.integral_ + self.sample_time * ace    # forward Euler
+        return u
+
+    def describe(self) -> str:
+        ki = ", ".join(f"{v:g}" for v in self.integral_gain)
+        kp = ", ".join(f"{v:g}" for v in self.proportional_gain)
+        return f"PI(Ki=[{ki}], Kp=[{kp}], Ts={self.sample_time:g} s)"
+
+    def as_state_space(self, ace_matrix: np.ndarray):
+        """The PI as a discrete LTI system from the plant state to ΔPc.
+
+        Parameters
+        ----------
+        ace_matrix : ndarray (n_areas, n_states)
+            C_ace with ACE = C_ace x.
+
+        Returns
+        -------
+        (Ak, Bk, Ck, Dk)
+            ξ(k+1) = Ak ξ(k) + Bk x(k), u(k) = Ck ξ(k) + Dk x(k), with ξ = I.
+        """
+        n = self.n_areas
+        Ak = np.eye(n)
+        Bk = self.sample_time * ace_matrix
+        Ck = np.diag(self.integral_gain)
+        Dk = np.diag(self.proportional_gain) @ ace_matrix
+        return Ak, Bk, Ck, Dk
