@@ -103,3 +103,20 @@ def check_array(value, name: str, shape: tuple | None = None, owner: str = "",
     if finite and not np.all(np.isfinite(arr)):
         raise ValueError(f"The '{name}' parameter{where} contains NaN or inf.")
     return arr
+
+
+def read_toml(path, error: type[Exception]) -> tuple[dict, str]:
+    """Parse a TOML parameter file; a missing or malformed file raises ``error`` naming it.
+
+    Returns the parsed table and the path as a string (for error messages).
+    """
+    import tomllib
+
+    src = str(path)
+    try:
+        with open(path, "rb") as fh:
+            return tomllib.load(fh), src
+    except FileNotFoundError:
+        raise error(f"{src}: file not found") from None
+    except tomllib.TOMLDecodeError as exc:
+        raise error(f"{src}: not valid TOML: {exc}") from None

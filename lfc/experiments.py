@@ -20,9 +20,8 @@ controller for a given system.
 from __future__ import annotations
 
 import math
-import tomllib
-from pathlib import Path
 
+from ._validation import read_toml
 from .control import PI, Constraints, LaguerreMPC, MPC
 
 __all__ = ["ExperimentFileError", "load_experiment", "build_controller", "plant_options"]
@@ -172,15 +171,7 @@ def load_experiment(path) -> dict:
         One line naming the file and the field: unknown key, wrong type, out-of-range value,
         missing field, or inconsistent values (e.g. Np < Nc, lower bound > upper bound).
     """
-    path = Path(path)
-    src = str(path)
-    try:
-        with open(path, "rb") as fh:
-            data = tomllib.load(fh)
-    except FileNotFoundError:
-        raise ExperimentFileError(f"{src}: file not found") from None
-    except tomllib.TOMLDecodeError as exc:
-        raise ExperimentFileError(f"{src}: not valid TOML: {exc}") from None
+    data, src = read_toml(path, ExperimentFileError)
     allowed = {"simulation", "plant", "controllers"}
     for key in data:
         if key not in allowed:

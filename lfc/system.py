@@ -18,14 +18,12 @@ ACE, Δf, ΔPtie and ΔPm, each for all areas (4 N outputs).
 from __future__ import annotations
 
 import math
-import tomllib
 from dataclasses import dataclass, replace
-from pathlib import Path
 
 import control
 import numpy as np
 
-from ._validation import check_positive
+from ._validation import check_positive, read_toml
 
 __all__ = ["Area", "PowerSystem", "load_system", "STATE_NAMES", "SystemFileError"]
 
@@ -382,15 +380,7 @@ def load_system(path) -> PowerSystem:
     :class:`Area`, and ``[tie_lines] coefficients`` as a symmetric N×N matrix [pu/Hz].
     Validation happens before any computation; each error names the file and field.
     """
-    path = Path(path)
-    src = str(path)
-    try:
-        with open(path, "rb") as fh:
-            data = tomllib.load(fh)
-    except FileNotFoundError:
-        raise SystemFileError(f"{src}: file not found") from None
-    except tomllib.TOMLDecodeError as exc:
-        raise SystemFileError(f"{src}: not valid TOML: {exc}") from None
+    data, src = read_toml(path, SystemFileError)
     unknown = sorted(set(data) - _TOP_FIELDS)
     if unknown:
         raise SystemFileError(f"{src}: unknown key {unknown[0]!r}; expected one of "
