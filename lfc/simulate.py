@@ -150,6 +150,8 @@ class LinearPlant(Plant):
         A, Bc, Bl, _ = system.matrices()
         self._Ad, Bd = zoh_discretise(A, np.hstack([Bc, Bl]), self.dt)
         self._Bc, self._Bl = Bd[:, :self.n_areas], Bd[:, self.n_areas:]
+        self._AdB = np.hstack([self._Ad, Bd])
+        self._z = np.empty(6 * self.n_areas)
         self._bias = system.bias
         self._ties = system.tie_coefficients
         self.x = np.zeros(4 * self.n_areas)
@@ -158,11 +160,12 @@ class LinearPlant(Plant):
         self.x = np.zeros(4 * self.n_areas)
 
     def measure(self) -> Measurement:
-        s = self.x.reshape(self.n_areas, 4)
-        df = s[:, 2].copy()
-        dptie = s[:, 3].copy()
-        return Measurement(df=df, dPtie=dptie, ace=dptie + self._bias * df, dPm=s[:, 1].copy(),
-                           dPg=s[:, 0].copy(), neighbour_df=self._ties @ df)
+        # Views of the current state are safe: advance() rebinds self.x, never writes into it.
+        x = self.x
+        x.flags.writeable = False  # a controller must not write into the plant's state
+        df, dptie = x[2::4], x[3::4]
+        return Measurement(df=df, dPtie=dptie, ace=dptie + self._bias * df, dPm=x[1::4],
+                           dPg=x[0::4], neighbour_df=self._ties @ df)
 
     def area_control_error(self, df, dptie):
         return dptie + self._bias * df
@@ -174,8 +177,15 @@ class LinearPlant(Plant):
 
     def advance(self, control: np.ndarray, loads: np.ndarray) -> np.ndarray:
         Ad = self._Ad
+        n = self.n_areas
+        if len(loads) == 1 and self.generation_rate_limit is None:
+            # One step (a controller sampled every dt): one product [Ad Bc Bl] @ [x; u; ΔPL].
+            z = self._z
+            z[:4 * n], z[4 * n:5 * n], z[5 * n:] = self.x, control, loads[0]
+            self.x = self._AdB @ z
+            return self.x.reshape(1, n, 4).transpose(0, 2, 1)
         forcing = loads @ self._Bl.T + self._Bc @ control     # held inputs, all steps at once
-        out = np.empty((len(loads), 4 * self.n_areas))
+        out = np.empty((len(loads), 4 * n))
         x = self.x
         if self.generation_rate_limit is None:
             for k in range(len(loads)):
@@ -287,6 +297,10 @@ def simulate(system, controller: Controller | None = None,
     record[0] = np.stack([getattr(plant.measure(), s) for s in RECORD_SIGNALS])
     # Between controller samples the held control lets the plant advance a block of steps.
     stride = ratio if controller is not None else n_steps
+    # Divergence is checked on the recorded rows every `check_every` steps (and at the end),
+    # so the check costs little even when the controller runs at every plant step.
+    check_every = max(stride, 100)
+    checked = 1
     for k0 in range(0, n_steps, stride):
         k1 = min(k0 + stride, n_steps)
         if controller is not None:
@@ -294,9 +308,10 @@ def simulate(system, controller: Controller | None = None,
         u_applied[k0:k1] = u
         k_end = min(k1, n_steps - 1)
         if k_end > k0:
-            block = plant.advance(u, load[k0:k_end])
-            _check_divergence(plant, block, t[k0 + 1:k_end + 1])
-            record[k0 + 1:k_end + 1] = block
+            record[k0 + 1:k_end + 1] = plant.advance(u, load[k0:k_end])
+            if k_end + 1 - checked >= check_every or k_end == n_steps - 1:
+                _check_divergence(plant, record[checked:k_end + 1], t[checked:k_end + 1])
+                checked = k_end + 1
     wall = time.perf_counter() - start
     meta = {
         "system": getattr(system, "name", None) if system is not None else None,

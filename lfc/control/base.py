@@ -14,15 +14,14 @@ has shape ``(n_steps, n_areas)``.
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 
 __all__ = ["Measurement", "Controller"]
 
 
-@dataclass(frozen=True)
-class Measurement:
+class Measurement(NamedTuple):
     """What a load-frequency controller may measure, one value per area.
 
     Attributes
@@ -117,14 +116,16 @@ class Controller:
             Supplementary control ΔPc [pu], held by the plant until the next sample.
         """
         start = time.perf_counter()
-        u = np.asarray(self._compute(t, measurement), dtype=float).reshape(-1)
+        u = np.asarray(self._compute(t, measurement), dtype=float)
         self.compute_times_.append(time.perf_counter() - start)
         if u.shape != (self.n_areas,):
-            raise RuntimeError(
-                f"{self.describe()} returned a control of shape {u.shape}; "
-                f"expected ({self.n_areas},)"
-            )
-        if not np.all(np.isfinite(u)):
+            u = u.reshape(-1)
+            if u.shape != (self.n_areas,):
+                raise RuntimeError(
+                    f"{self.describe()} returned a control of shape {u.shape}; "
+                    f"expected ({self.n_areas},)"
+                )
+        if not np.isfinite(u).all():
             raise FloatingPointError(
                 f"{self.describe()} returned a non-finite control {u} at t = {t:g} s"
             )
