@@ -15,7 +15,7 @@ from pathlib import Path
 
 import numpy as np
 
-__all__ = ["write_csv", "read_csv", "save_figure", "format_value"]
+__all__ = ["write_csv", "read_csv", "save_figure", "format_value", "check_parameters"]
 
 
 def format_value(value, fmt: str = ".4f") -> str:
@@ -103,3 +103,40 @@ def save_figure(fig, path, dpi: int = 150) -> Path:
     fig.savefig(buf, format=fmt, dpi=dpi, metadata=metadata, bbox_inches="tight")
     _atomic_write(path, buf.getvalue())
     return path
+
+
+_TYPE_NAMES = {float: "a finite number", int: "an integer", bool: "true or false",
+               str: "a string", list: "a list"}
+
+
+def check_parameters(namespace: dict, constraints: dict | None = None) -> None:
+    """Validate a notebook's papermill parameters before any computation.
+
+    The ``parameters`` cell declares each parameter with a type annotation
+    (``step_pu: float = 0.6``); papermill injects overrides as plain assignments. Every
+    annotated name is checked against its annotation (an int is accepted for a float), and
+    ``constraints`` adds value checks ``{name: (predicate, "description")}``. A bad value
+    raises one line naming the parameter, e.g. ``papermill parameter 'n_seeds' must be
+    >= 1; got 0``.
+    """
+    annotations = namespace.get("__annotations__", {})
+    for name, kind in annotations.items():
+        if name not in namespace:
+            continue
+        value = namespace[name]
+        kind = kind if isinstance(kind, type) else {"float": float, "int": int, "bool": bool,
+                                                     "str": str, "list": list}.get(str(kind))
+        if kind is None:
+            continue
+        ok = isinstance(value, kind) and not (kind in (int, float) and isinstance(value, bool))
+        if kind is float and isinstance(value, int) and not isinstance(value, bool):
+            ok = True
+        if kind is float and ok and not np.isfinite(value):
+            ok = False
+        if not ok:
+            raise ValueError(f"papermill parameter '{name}' must be {_TYPE_NAMES[kind]}; "
+                             f"got {value!r}")
+    for name, (predicate, description) in (constraints or {}).items():
+        value = namespace[name]
+        if not predicate(value):
+            raise ValueError(f"papermill parameter '{name}' must be {description}; got {value!r}")
