@@ -311,3 +311,135 @@ def compare(baseline_metrics: list[dict], candidate_metrics: list[dict]) -> list
                                   mean_interval(b[:, area]),
                                   paired_difference(b[:, area], a[:, area])))
     return out
+
+
+# -- additions for the chapter-4 notebooks (ch4_imc_pem, ch4_imc_elm, ch4_kalman_identifier) --
+
+__all__ += ["identification_data", "held_out_fit", "run_seeds", "claim_verdict"]
+
+
+def identification_data(trace, sample_time: float, *, intercept: bool = True):
+    """The identification data an IMC (``model_input="net_power"``) collects from a run.
+
+    Samples the trace at the controller's sample time: inputs ΔP = ΔPm − ΔPtie (the power
+    input of the swing equation, eq. 4.32), outputs Δf, as in the regressor (4.37).
+
+    Parameters
+    ----------
+    trace : lfc.trace.Trace
+        A closed-loop run (plant step ``trace.metadata['dt']``).
+    sample_time : float
+        Controller sample time [s]; must be a multiple of the plant step.
+    intercept : bool, default True
+        Append a constant input column (the IMC's ``intercept``; not for the ELM).
+
+    Returns
+    -------
+    u : ndarray (n_samples, n_areas [+ 1])
+    y : ndarray (n_samples, n_areas)
+    """
+    dt = float(trace.metadata.get("dt", trace.t[1] - trace.t[0]))
+    ratio = sample_time / dt
+    if sample_time <= 0 or abs(ratio - round(ratio)) > 1e-9:
+        raise ValueError("The 'sample_time' parameter of identification_data must be a positive "
+                         f"multiple of the plant step {dt:g} s. Got {sample_time!r} instead.")
+    k = int(round(ratio))
+    u = (trace.dPm - trace.dPtie)[::k]
+    y = trace.df[::k].copy()
+    if intercept:
+        u = np.hstack([u, np.ones((len(u), 1))])
+    return u, y
+
+
+def held_out_fit(identifier, train, validate, sample_time: float, *, window: int | None = None,
+                 intercept: bool = True) -> dict:
+    """Identify on one run and score on another (held-out) run, MATLAB ``compare`` style.
+
+    ``identifier`` is fitted on the last ``window`` samples of :func:`identification_data`
+    of ``train`` (all samples when None) and scored with
+    :meth:`lfc.ident.base.Identifier.fit_percent` on ``validate``.
+
+    Returns
+    -------
+    dict
+        ``"predict"`` and ``"simulate"``: NRMSE fit [%] per area, ndarray (n_areas,);
+        ``"identifier"``: the fitted identifier.
+    """
+    u, y = identification_data(train, sample_time, intercept=intercept)
+    if window is not None:
+        if int(window) < 2:
+            raise ValueError(f"The 'window' parameter of held_out_fit must be >= 2. "
+                             f"Got {window!r} instead.")
+        u, y = u[-int(window):], y[-int(window):]
+    identifier.fit(u, y)
+    uv, yv = identification_data(validate, sample_time, intercept=intercept)
+    return {"predict": identifier.fit_percent(uv, yv, mode="predict"),
+            "simulate": identifier.fit_percent(uv, yv, mode="simulate"),
+            "identifier": identifier}
+
+
+def run_seeds(study: dict, system, case_name: str, make_controller, seeds, *,
+              t_end: float | None = None, keep_trace=None):
+    """Run one case for several seeds with a fresh controller per seed.
+
+    Parameters
+    ----------
+    make_controller : callable seed -> Controller
+        Builds a new controller for each seed (e.g. ``lambda s: build_imc(..., seed=s)``).
+    seeds : iterable of int
+    keep_trace : int or None
+        A seed whose Trace is returned (for figures and recordings).
+
+    Returns
+    -------
+    dict
+        ``"metrics"``: list of :func:`response_metrics` per seed (the columns of Tables
+        4.1-4.5); ``"wall_time"``: list of simulation wall times [s]; ``"controllers"``:
+        the controllers after their run (adaptation history, re-identification times);
+        ``"trace"``: the kept Trace or None.
+    """
+    step = study["cases"][case_name]["step"]
+    out = {"metrics": [], "wall_time": [], "controllers": [], "trace": None}
+    for seed in seeds:
+        controller = make_controller(seed)
+        trace = run_case(study, system, case_name, controller, seed=seed, t_end=t_end)
+        out["metrics"].append(response_metrics(trace, step))
+        out["wall_time"].append(float(trace.metadata.get("wall_time", np.nan)))
+        out["controllers"].append(controller)
+        if keep_trace is not None and seed == keep_trace:
+            out["trace"] = trace
+    return out
+
+
+def claim_verdict(comparisons, cells, claimed_sign: int, *, at_least: int | None = None) -> tuple:
+    """Verdict on a claim over several (metric, area) cells of paired comparisons.
+
+    Parameters
+    ----------
+    comparisons : list of Comparison
+        As returned by :func:`compare` (one case) or concatenated over cases; cells are
+        looked up as ``(metric, area)`` or, when a comparison has a ``case`` attribute,
+        ``(case, metric, area)``.
+    cells : list of tuple
+        The cells the claim covers.
+    claimed_sign : {-1, +1}
+        Claimed sign of candidate − baseline.
+    at_least : int or None
+        Number of cells that must be confirmed ("in most areas"); None means all.
+
+    Returns
+    -------
+    (str, int, int)
+        "confirmed" when at least ``at_least`` (default all) cells are confirmed by
+        :func:`lfc.stats.verdict`, else "not confirmed"; confirmed count; number of cells.
+    """
+    lookup = {}
+    for c in comparisons:
+        key = (getattr(c, "case"), c.metric, c.area) if hasattr(c, "case") else (c.metric, c.area)
+        lookup[key] = c
+    missing = [cell for cell in cells if tuple(cell) not in lookup]
+    if missing:
+        raise ValueError(f"claim_verdict: no comparison for cells {missing}")
+    n_ok = sum(lookup[tuple(cell)].verdict(claimed_sign) == "confirmed" for cell in cells)
+    need = len(cells) if at_least is None else int(at_least)
+    return ("confirmed" if n_ok >= need else "not confirmed"), n_ok, len(cells)

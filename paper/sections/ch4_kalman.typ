@@ -1,0 +1,40 @@
+#import "../lib.typ": *
+
+== Our extra: a Kalman-filter identifier
+
+Notebook `notebooks/ch4_kalman_identifier.ipynb`. The parameters Θ = [A B] of (4.33) are
+the state of a random walk, observed through the regression (4.37). With process noise
+Q = 0 and inflation α = 1/√λ, the Kalman filter is forgetting-factor RLS. The tracking
+variant uses λ = 1 and Q = 10#super[−6] per sample. The table puts all six identifiers of
+`ch4.toml` side by side. The fit columns are held out: each identifier is fitted on the
+last 30-s window of one seed's closed-loop data and scored on another seed. The
+closed-loop columns come from the adaptive IMC-MPC in case I, over 20 seeds, as means
+over the areas.
+
+#text(size: 7pt)[
+#csv-table("/paper/generated/ch4_kalman_identifier/tables/identifiers_case_I.csv",
+  caption: [All identifiers: held-out NRMSE fit, adaptation, and closed-loop metrics (case I, mean [95 % CI]).])
+#csv-table("/paper/generated/ch4_kalman_identifier/tables/identifiers_case_III.csv",
+  caption: [The same for case III (governor mismatch, deterministic).])
+]
+
+#grid(columns: 2, gutter: 1em,
+  csv-table("/paper/generated/ch4_kalman_identifier/tables/kalman_equals_rls.csv",
+    caption: [Kalman identifier (Q = 0) against RLS on the same data.]),
+  csv-table("/paper/generated/ch4_kalman_identifier/tables/cpu_times.csv",
+    caption: [Mean cost of one re-identification, case I.]),
+)
+
+#figure(image("../generated/ch4_kalman_identifier/figures/fig_identifier_parameters.png", width: 100%),
+  caption: [Diagonal model parameters over time for every identifier (case I, first seed).])
+
+*Discussion.* With Q = 0, the Kalman identifier reproduces RLS to rounding error (about
+10#super[−12]). The tracking variant ends up close to windowed LS. All linear identifiers
+reach one-step fits of about 57 %. Their free-run fits differ more: RLS and Kalman are the
+best linear models here, PEM the worst, and the ELM is the worst overall. A better fit does
+not give a better loop. With F = 1 the internal model acts on the loop only through the
+redesign, and the nominal stability check rejects almost every redesign. For LS, RLS and
+the two Kalman variants, one redesign was deployed in 1 of the 20 runs. PEM deployed about
+one per run, and the ELM never did. Only PEM changes the loop noticeably, and it makes the
+loop worse: larger overshoot, IAE, ISE and ITAE than the MPC. In case III every identifier
+freezes after the step has settled, and all loops equal the MPC.

@@ -1,0 +1,21 @@
+- *Open choices (data/experiments/ch4.toml); none was tuned toward Tables 4.1–4.5.*
+- Simulation: plant step 0.01 s. The run length is 30 s, the same as the chapter-3 step cases, because the thesis states none. Load steps are applied at t = 0.
+- Noise model: "white noise with a maximum 0.1 pu" is taken as an independent uniform draw on [−max, max] per area, held for one controller sample (0.1 s). Cases I/II and ELM case I use 20 seeds, so that a 95 % t-interval can resolve fourth-decimal differences or show that it cannot. Case III and ELM case II have no noise and are run once.
+- MPC: Laguerre a = 0.3 (PEM study) or 0.1 (ELM study), N = 4, as in the thesis. The other settings follow chapter 3: sample time 0.1 s, prediction horizon 61 (two periods of the slowest mode), unit weights, velocity form, decentralised.
+- IMC: updated every 1 s, as the thesis says. The sliding window is 30 s (300 samples), longer than one update. The warm-up is 5 s, several times the 6 regressors. The model input is the net power ΔP = ΔPm − ΔPtie, so that the model is the first-order lag (4.32). A constant regressor (intercept) absorbs the load step; the ELM omits it because its biases do that. The filter is F = 1 (Fig. 4.2 has none); the notebooks also try λ = 0.2, 0.5 and 1 s.
+- Model orders: the PEM model has 3 states with C = I, because the frequencies are the measured states of (4.33). PEM's optimiser is capped at 200 evaluations for a fit and 20 for an online update, so that one re-identification stays well under 1 s.
+- ELM: 10 hidden tanh neurons, ridge 1e-3, forgetting factor with a 300-sample memory, seeded. Our model-size table does not support the stated principle ("only the small network has a stable local linearisation"): every size is unstable at zero on our data.
+- Forgetting: RLS and Kalman use λ = 1 − 1/300 (memory equal to the window). The tracking Kalman variant uses λ = 1 with a random-walk variance of 1e-6 per sample. The excitation threshold (condition number 1e8) freezes updates on unexciting data.
+- Scenario 2 (adaptive controller): the MPC is rebuilt from the identified inertia 2H and damping D of each area (diagonal of the identified model). A redesign is deployed only if it stabilises the nominal plant.
+- *Metric definitions* (`lfc.cases.response_metrics`; the thesis gives none):
+  - Frequency overshoot: max |Δf| over the run.
+  - Prime-mover overshoot: max |ΔPm − ΔPL,step| after ΔPm first reaches the load step (the whole run when there is no step).
+  - Decay ratio: second over first same-sign peak of the deviation from the set point; peaks below 10 % of the largest are ignored.
+  - σ: sample standard deviation over the run.
+  - IAE, ISE and ITAE: of Δf over the run. Table 4.5's "avg" is the mean over the areas of each run.
+- *Statistics*: 95 % Student-t intervals over seeds. IMC − MPC differences are paired by seed. A claim is confirmed only when the whole interval lies on the claimed side of zero (`lfc.stats.verdict`). A claim over several cells needs every cell confirmed ("most": 5 of 9; "some": 1). The CPU claim counts as confirmed if the ratio interval lies in [3, 5].
+- *Errata found*:
+  - Table 4.2's σ for case III repeats overshoot values: the MPC column repeats Table 4.2's case III overshoot, and the IMC-MPC column repeats Table 4.1's case III frequency overshoot (area 1 from the MPC column).
+  - The numbers Sec. 4.5.2 quotes for "the other adaptive internal model of [27]" equal Table 4.2's MPC case I prime-mover values.
+  - Sec. 4.5.1d says the IMC-MPC has "high standard deviation" for the prime mover, but in case II its σ is lower in every area.
+  - Several Table 4.1/4.2 cells print equal values for MPC and IMC-MPC (e.g. overshoot area 2 case I), and most differences are in the fourth decimal. This is consistent with an IMC without filter, which is the MPC itself.
