@@ -3,7 +3,7 @@
 // thesis; "generated/<stem>/{figures,tables}/..." are copied from build/<stem>/ by
 // `python -m lfc._build collect`. Only artefacts the notebooks write are referenced: a
 // missing file breaks the build rather than vanishing from the paper.
-#import "lib.typ": csv-table, side-by-side
+#import "lib.typ": csv-table, side-by-side, csv-rows
 
 #let title = [Replicating "An Advanced Load Frequency Control Based on Adaptive Model Predictive Control"]
 
@@ -56,6 +56,47 @@ The three-area system of the case studies (thesis Table 3.1):
 = Load frequency control (thesis chapter 3)
 #include "sections/ch3.typ"
 
+= Adaptive IMC (thesis chapter 4)
+#include "sections/ch4_pem.typ"
+#include "sections/ch4_elm.typ"
+#include "sections/ch4_kalman.typ"
+
+= Claims and verdicts
+
+Every qualitative claim of chapters 3 and 4, with the verdict the regenerated numbers give
+(the evidence is in the tables of the sections above). For the chapter-4 claims the verdict
+needs the whole 95 % interval of the paired seed difference on the claimed side in every cell
+the claim covers; "adaptive" is the scenario in which the MPC is redesigned from each model.
+
+// Claim and verdict columns, picked by header name from each notebook's claims table.
+#let claim-rows(path, chapter, claim-col, verdict-cols) = {
+  let rows = csv-rows(path)
+  let header = rows.first()
+  let ci = header.position(h => h == claim-col)
+  let vi = verdict-cols.map(v => header.position(h => h == v))
+  rows.slice(1).map(r => (chapter, r.at(ci), ..vi.map(i => r.at(i))))
+}
+#let ch3-claims = claim-rows("/paper/generated/ch3_load_frequency_control/tables/claims_ch3.csv",
+  "3.5", "claim", ("verdict", "verdict"))
+#let pem-claims = claim-rows("/paper/generated/ch4_imc_pem/tables/claims_4_5_1.csv",
+  "4.5.1", "claim", ("verdict static", "verdict adaptive"))
+#let elm-claims = claim-rows("/paper/generated/ch4_imc_elm/tables/claims_4_5_2.csv",
+  "4.5.2", "claim", ("verdict", "verdict"))
+#figure(
+  text(size: 8.5pt, table(
+    columns: (auto, 1fr, auto, auto),
+    align: (left, left, left, left),
+    stroke: (x, y) => (top: if y <= 1 { 0.6pt } else { none }),
+    table.header([*Sec.*], [*Claim of the thesis*], [*Verdict*], [*Adaptive scenario*]),
+    ..ch3-claims.map(r => (r.at(0), r.at(1), r.at(2), [--])).flatten(),
+    ..pem-claims.flatten(),
+    ..elm-claims.map(r => (r.at(0), r.at(1), r.at(2), [--])).flatten(),
+  )),
+  caption: [All claims and their verdicts (Sec. 4.5.1: static and adaptive IMC scenarios;
+  Sec. 4.5.2: the adaptive IMC-ELM).],
+  kind: table,
+)
+
 = Reproduction notes
 
 == Choices and definitions
@@ -63,6 +104,8 @@ The three-area system of the case studies (thesis Table 3.1):
 #include "sections/notes_general.typ"
 
 #include "sections/ch3_notes.typ"
+
+#include "sections/ch4_notes.typ"
 
 = Performance
 
