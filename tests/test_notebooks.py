@@ -163,3 +163,17 @@ def test_run_twice_gives_identical_tables(tiny, tmp_path):
     assert cmp.left_only == cmp.right_only == [] and len(cmp.common_files) == 2
     _, mismatch, errors = filecmp.cmpfiles(cmp.left, cmp.right, cmp.common_files, shallow=False)
     assert mismatch == errors == []
+
+
+def test_bad_papermill_parameter_fails_before_computing(tmp_path, monkeypatch, capsys):
+    # A real notebook: a negative droop is refused by its validation cell, with one line that
+    # names the parameter, and no output is left for the paper.
+    root = Path(__file__).resolve().parents[1]
+    monkeypatch.chdir(root)
+    build = tmp_path / "build"
+    status = main(["run", "notebooks/ch2_power_system_stability.ipynb", "--build-dir", str(build),
+                   "--fast", "-p", "droop", "-3.0", "--kernel", KERNEL])
+    err = capsys.readouterr().err
+    assert status != 0
+    assert "papermill parameter 'droop' must be > 0; got -3.0" in err
+    assert not (build / "ch2_power_system_stability").exists()
