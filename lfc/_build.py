@@ -12,7 +12,7 @@ Run as ``python -m lfc._build <command>``:
     results); the executed notebook, with the traceback, is kept as
     ``build/.failed/<stem>.ipynb`` for inspection, and the exit status is 1.
 ``collect --build-dir build --paper-dir paper``
-    Copy ``build/<stem>/figures`` and ``build/<stem>/tables`` of every built notebook into
+    Copy ``build/<stem>/figures``, ``tables`` and ``timings`` (wall times, machine-dependent) of every built notebook into
     ``paper/generated/<stem>/``, replacing ``paper/generated`` atomically.
 ``pdf --paper paper/paper.typ --out paper/paper.pdf [--root .]``
     Compile the paper with the typst compiler (Python package), with the repository root
@@ -281,7 +281,7 @@ def collect(
     try:
         for stem in stems:
             src = build_dir / stem
-            for kind in ("figures", "tables"):
+            for kind in ("figures", "tables", "timings"):
                 dst = tmp / stem / kind
                 if (src / kind).is_dir():
                     shutil.copytree(src / kind, dst)

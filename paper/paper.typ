@@ -82,6 +82,8 @@ the claim covers; "adaptive" is the scenario in which the MPC is redesigned from
   "4.5.1", "claim", ("verdict static", "verdict adaptive"))
 #let elm-claims = claim-rows("/paper/generated/ch4_imc_elm/tables/claims_4_5_2.csv",
   "4.5.2", "claim", ("verdict", "verdict"))
+#let elm-cpu-claims = claim-rows("/paper/generated/ch4_imc_elm/timings/claims_cpu.csv",
+  "4.5.2", "claim", ("verdict", "verdict"))
 #figure(
   text(size: 8.5pt, table(
     columns: (auto, 1fr, auto, auto),
@@ -91,6 +93,7 @@ the claim covers; "adaptive" is the scenario in which the MPC is redesigned from
     ..ch3-claims.map(r => (r.at(0), r.at(1), r.at(2), [--])).flatten(),
     ..pem-claims.flatten(),
     ..elm-claims.map(r => (r.at(0), r.at(1), r.at(2), [--])).flatten(),
+    ..elm-cpu-claims.map(r => (r.at(0), r.at(1), r.at(2), [--])).flatten(),
   )),
   caption: [All claims and their verdicts (Sec. 4.5.1: static and adaptive IMC scenarios;
   Sec. 4.5.2: the adaptive IMC-ELM).],

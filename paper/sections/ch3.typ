@@ -90,7 +90,7 @@ The crossing claim is read in three ways (Reproduction notes). The primary readi
 
 == CPU time
 
-#csv-table(gen + "tables/cpu_times_ch3.csv",
+#csv-table(gen + "timings/cpu_times_ch3.csv",
   caption: [Wall time of the 300 s sequence runs (rounded to 0.1 s; it varies from run to run)
   next to the thesis's CPU times (MATLAB, machine not stated).])
 

@@ -30,7 +30,7 @@ zero.
   caption: [Table 4.5 (IAE, ISE, ITAE of Δf) reproduced next to the published values.])
 ]
 
-#csv-table("/paper/generated/ch4_imc_elm/tables/cpu_times.csv",
+#csv-table("/paper/generated/ch4_imc_elm/timings/cpu_times.csv",
   caption: [CPU time of one simulated run: the thesis (MATLAB 2016a, i7 2.9 GHz) and ours (Python, this machine).])
 
 *Model size.* The table below backs, and qualifies, the choice `n_hidden = 10` in
@@ -38,8 +38,8 @@ zero.
 another seed. One-step fits are similar for 10, 30 and 100 neurons, and all are below the
 linear LS model. The linearisation at zero is unstable for every size, both on the 5-s
 warm-up window that the IMC uses for its first fit and on the whole 30-s run. Ten neurons
-come closest to stable (spectral radius about 1.02 on 30 s). The note in ch4.toml says the
-small network "has a stable local linearisation", but that holds on neither window here.
+come closest to stable (spectral radius about 1.02 on 30 s), which is why ch4.toml uses
+them; no size is stable on both windows, so the IMC rejects most ELM models.
 
 #csv-table("/paper/generated/ch4_imc_elm/tables/elm_model_size.csv",
   caption: [ELM model size: held-out fit and spectral radius of the linearisation at zero.])
@@ -48,6 +48,10 @@ small network "has a stable local linearisation", but that holds on neither wind
 #csv-table("/paper/generated/ch4_imc_elm/tables/claims_4_5_2.csv",
   columns: (2fr, 1.6fr, 3.4fr, 1.2fr), align: left,
   caption: [Claims of Sec. 4.5.2 with verdicts.])
+#csv-table("/paper/generated/ch4_imc_elm/timings/claims_cpu.csv",
+  columns: (2fr, 1.6fr, 3.4fr, 1.2fr), align: left,
+  caption: [The CPU-time claim of Sec. 4.5.2 (wall times vary from run to run, so this table
+  is kept apart from the deterministic ones).])
 ]
 
 *Discussion.* The overshoot, σ and error-index claims cannot be confirmed. Our adaptive

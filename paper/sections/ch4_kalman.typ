@@ -21,7 +21,7 @@ over the areas.
 #grid(columns: 2, gutter: 1em,
   csv-table("/paper/generated/ch4_kalman_identifier/tables/kalman_equals_rls.csv",
     caption: [Kalman identifier (Q = 0) against RLS on the same data.]),
-  csv-table("/paper/generated/ch4_kalman_identifier/tables/cpu_times.csv",
+  csv-table("/paper/generated/ch4_kalman_identifier/timings/cpu_times.csv",
     caption: [Mean cost of one re-identification, case I.]),
 )
 

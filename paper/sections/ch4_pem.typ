@@ -71,7 +71,7 @@ improvements.
   caption: [Filter sensitivity, case I (6 seeds): the IMC-MPC and its paired difference from the MPC, with verdicts on the thesis's case I direction.])
 ]
 
-#csv-table("/paper/generated/ch4_imc_pem/tables/cpu_times.csv",
+#csv-table("/paper/generated/ch4_imc_pem/timings/cpu_times.csv",
   caption: [Wall time of one 30-s run and of one re-identification (this machine, Python).])
 
 *Discussion.* None of the five claims of Sec. 4.5.1d is confirmed in either scenario.
