@@ -31,21 +31,6 @@ def test_unit_filter_equals_underlying_controller_for_any_model(three_area):
         np.testing.assert_allclose(trace.df, plain.df, atol=1e-12)
 
 
-def test_exact_model_disturbance_estimate_is_the_load_effect(three_area):
-    # With G = P and no disturbance the model output equals the plant output: d̂ = 0 and the
-    # filter is irrelevant; the IMC loop is then the underlying loop.
-    model = nominal_internal_model(three_area, TS)
-    imc = IMC(pi(three_area), model, three_area.bias, model_input="control", filter_time_constant=1.0)
-    ctrl_only = pi(three_area)
-    # Drive both with the same non-zero control by giving the PI an initial integrator kick
-    # through a short load pulse that ends before t = 0.5 s; afterwards d̂ must decay as the
-    # load effect does, and both loops must settle at the same (zero) state.
-    pulse = lfc.disturbance.step([0.1] * 3) + lfc.disturbance.step([-0.1] * 3, t0=0.5)
-    a = lfc.simulate(three_area, imc, pulse, t_end=120.0)
-    b = lfc.simulate(three_area, ctrl_only, pulse, t_end=120.0)
-    assert np.max(np.abs(a.df[-100:])) < 1e-4 and np.max(np.abs(b.df[-100:])) < 1e-4
-
-
 @pytest.mark.parametrize("tau", [0.3, 1.0, 3.0])
 def test_exact_model_zero_offset_and_stability_with_filter(three_area, tau):
     model = nominal_internal_model(three_area, TS)
@@ -112,3 +97,19 @@ def test_validation(three_area):
         IMC(pi(three_area), model, [0.3, 0.3])
     with pytest.raises(TypeError, match="controller"):
         IMC("mpc", model, three_area.bias)
+
+
+def test_exact_model_estimate_is_the_open_loop_load_response(three_area):
+    # With G = P for ΔPc -> Δf, d̂ = y − G u removes the controller's own effect exactly: it is
+    # the frequency response to the load alone, whatever the controller does (Garcia and
+    # Morari 1982). The reference is an independent uncontrolled simulation.
+    dist = lfc.disturbance.step([0.2] * 3) + lfc.disturbance.noise(0.1, seed=2, n_areas=3)
+    model = nominal_internal_model(three_area, TS, model_input="control")
+    imc = IMC(pi(three_area), model, three_area.bias, model_input="control",
+              filter_time_constant=0.7)
+    trace = lfc.simulate(three_area, imc, dist, t_end=20.0)
+    open_loop = lfc.simulate(three_area, None, dist, t_end=20.0)
+    d_hat = trace.extras["imc/disturbance_estimate"]
+    samples = np.round(d_hat.t / 0.01).astype(int)
+    np.testing.assert_allclose(d_hat.values, open_loop.df[samples], atol=1e-9)
+    assert np.max(np.abs(trace.u)) > 0.1          # the controller did act meanwhile

@@ -213,6 +213,7 @@ class IMC(Controller):
         self.reidentification_times_: list[float] = []
         self.model_fit_: list[tuple[float, np.ndarray]] = []
         self.n_redesigns_ = 0
+        self._d_hat_log: list[tuple[float, np.ndarray]] = []
 
     # -- the IMC law ------------------------------------------------------------------------
     def _filter_gain(self) -> float:
@@ -227,6 +228,7 @@ class IMC(Controller):
             self._x = A @ self._x + B @ self._u_prev
         y_model = C @ self._x
         d_hat = m.df - y_model                                        # d̂ = y − G u (Fig. 4.2)
+        self._d_hat_log.append((t, d_hat))
         g = self._filter_gain()
         self._d_filtered = self._d_filtered + g * (d_hat - self._d_filtered)   # F d̂
         df_seen = y_model + self._d_filtered
@@ -323,16 +325,20 @@ class IMC(Controller):
         return np.concatenate([np.ravel(self.model.A), np.ravel(self.model.B)])
 
     def extras(self) -> dict:
-        """Model history for the trace: parameters, excitation and frozen flag per update."""
+        """History for the trace: the disturbance estimate d̂ at every sample and, per
+        re-identification, the model parameters, fit, excitation and frozen flag."""
+        out = {}
+        if self._d_hat_log:
+            out["imc/disturbance_estimate"] = Series(
+                [e[0] for e in self._d_hat_log], [e[1] for e in self._d_hat_log],
+                [f"area{i + 1}" for i in range(self.n_areas)], "Hz")
         if not self.model_updates_:
-            return {}
+            return out
         t = np.array([e[0] for e in self.model_updates_])
         sizes = {len(e[1]) for e in self.model_updates_}
-        out = {
-            "model/excitation": Series(t, [[min(e[2], 1e300)] for e in self.model_updates_],
-                                       ["condition number"]),
-            "model/frozen": Series(t, [[float(e[3])] for e in self.model_updates_], ["frozen"]),
-        }
+        out["model/excitation"] = Series(t, [[min(e[2], 1e300)] for e in self.model_updates_],
+                                         ["condition number"])
+        out["model/frozen"] = Series(t, [[float(e[3])] for e in self.model_updates_], ["frozen"])
         if self.model_fit_:
             out["model/fit"] = Series([f[0] for f in self.model_fit_],
                                       [f[1] for f in self.model_fit_],
