@@ -48,14 +48,13 @@ $(ENV_STAMP): environment.txt pyproject.toml
 notebooks: $(NB_STAMPS)
 
 $(BUILD)/%.stamp: notebooks/%.ipynb $(LFC_SOURCES) $(DATA_FILES) $(ENV_STAMP)
-	@echo "== notebook: $<"
-	$(PY) -m lfc._build run $< --build-dir $(BUILD) $(NBFLAGS)
+	@$(PY) -m lfc._build run $< --build-dir $(BUILD) $(NBFLAGS)
 
 paper/paper.pdf: $(NB_STAMPS) $(PAPER_SOURCES) $(PUBLISHED) $(ENV_STAMP)
 	@echo "== paper: collect $(BUILD)/*/{figures,tables} -> paper/generated"
-	$(PY) -m lfc._build collect --build-dir $(BUILD) --paper-dir paper --stems $(STEMS)
+	@$(PY) -m lfc._build collect --build-dir $(BUILD) --paper-dir paper --stems $(STEMS)
 	@echo "== paper: typst paper/paper.typ -> $@"
-	$(PY) -m lfc._build pdf --paper paper/paper.typ --out $@
+	@$(PY) -m lfc._build pdf --paper paper/paper.typ --out $@
 
 test: $(ENV_STAMP)
 	@echo "== test: pytest"

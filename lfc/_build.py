@@ -205,6 +205,8 @@ def run_notebook(
             progress_bar=False,
             log_output=False,
             request_save_on_cell_execute=False,
+            # Quiet kernel start-up: one console line per notebook.
+            extra_arguments=["--IPKernelApp.log_level=ERROR"],
         )
     except Exception as exc:  # any failure of the notebook or of papermill itself
         elapsed = time.perf_counter() - start
