@@ -196,10 +196,11 @@ def closed_loop_radius(system, controller) -> float:
     Ak, Bk, Ck, Dk = controller.as_state_space(C[:n])
     closed = np.block([[Ad + Bd @ Dk, Bd @ Ck], [Bk, Ak]])
     eig = np.linalg.eigvals(closed)
-    # Drop one eigenvalue at 1 per conserved quantity (one for the tie-line sum).
-    at_one = np.argsort(np.abs(eig - 1.0))[:1]
-    rest = np.delete(eig, at_one)
-    return float(np.max(np.abs(rest)))
+    # Drop the eigenvalue of the conserved tie-line sum, but only if it is really at 1.
+    nearest = int(np.argmin(np.abs(eig - 1.0)))
+    if abs(eig[nearest] - 1.0) < 1e-8:
+        eig = np.delete(eig, nearest)
+    return float(np.max(np.abs(eig)))
 
 
 def build_imc(study: dict, system, controller_name: str, identifier_name: str | None,

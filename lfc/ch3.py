@@ -239,10 +239,11 @@ def crossing_quantity(dPm, dPL, definition: str = "overshoot") -> np.ndarray:
     period (ΔPL now minus ΔPL just before the change):
 
     ``"overshoot"``
-        q = sign(Δ)·e when Δ ≠ 0 (the excursion past the new load level, in the
-        direction of the change: the part the controller is responsible for, not the
-        gap the step itself opens), and q = |e| in periods where the area's load did
-        not change.
+        q = sign(Δ)·e, with Δ the area's most recent load change (the excursion past the
+        new load level, in the direction of the change: the part the controller is
+        responsible for, not the gap the step itself opens); the sign is kept until the
+        area's load changes again, so in later periods only excursions in that direction
+        count. q = |e| before the area's first load change.
     ``"abs_deviation"``
         q = |e|; every load change larger than the threshold crosses at once.
     ``"abs_level"``

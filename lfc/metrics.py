@@ -11,16 +11,18 @@ Deviation and peaks
     for an oscillation). For e(t) = exp(−ζω t) sin(ω_d t) this makes the decay ratio
     exp(−2πζ/√(1−ζ²)).
 POR, eq. (3.31)
-    POR = 1st peak / setpoint, with the peak taken on the absolute scale. The thesis's
-    worked example, POR = 1 + F_B / F_A with F_A the setpoint (50 Hz) and F_B the first-peak
-    deviation, is the same number; :func:`peak_overshoot_ratio` implements that form.
+    The thesis's worked form POR = 1 + F_B / F_A, with F_A the setpoint (50 Hz) and F_B the
+    magnitude of the first-peak deviation; :func:`peak_overshoot_ratio` implements it. It
+    equals "1st peak / setpoint" of (3.31) on the absolute scale for a peak above the
+    setpoint; for a frequency dip it is 1 + |F_B| / F_A, as the thesis's tables use it.
 DR, eq. (3.32)
     DR = 2nd peak / 1st peak (magnitudes); 0 when there is no second peak.
 Step-response timing (as MATLAB ``stepinfo``)
     With initial value y0 = y[0] and final value y_f (default y[-1]): rise time is the time
     from the first crossing of y0 + 10 % (y_f − y0) to the first crossing of 90 %; peak time
-    is the time of max |y − y0|; settling time is the last time |y − y_f| exceeds
-    ``band`` · |y_f − y0| (relative to t[0]; 0 when it never does); overshoot is
+    is the time of max |y − y0|; settling time is the time of the first sample after the
+    last one with |y − y_f| > ``band`` · |y_f − y0| (relative to t[0]; 0 when no sample is
+    outside the band, inf when the last sample is); overshoot is
     100 · max(0, max over t of s·(y − y_f)) / |y_f − y0| with s = sign(y_f − y0).
 Peak deviation
     max |y − reference|, the "overshoot" of a regulation response whose set point is 0.
@@ -38,6 +40,8 @@ from dataclasses import dataclass
 
 import numpy as np
 from scipy.integrate import trapezoid
+
+from ._validation import check_in_range, check_real
 
 __all__ = [
     "Peaks", "peaks", "peak_overshoot_ratio", "decay_ratio", "peak_deviation",
@@ -121,6 +125,8 @@ def peaks(t, y, reference: float = 0.0, min_fraction: float = 1e-3):
 
     Returns a :class:`Peaks` (or a list of them, one per column).
     """
+    check_in_range(min_fraction, "min_fraction", 0.0, 1.0, "peaks", closed="left")
+    check_real(reference, "reference", "peaks")
     return _per_column(_peaks_1d, t, y, reference=reference, min_fraction=min_fraction)
 
 
@@ -177,6 +183,9 @@ def _rise_1d(t, y, final=None, low=0.1, high=0.9):
 
 def rise_time(t, y, final=None, low: float = 0.1, high: float = 0.9):
     """Time from ``low`` to ``high`` fraction of the change y0 → y_final (stepinfo)."""
+    if not 0.0 <= low < high <= 1.0:
+        raise ValueError(f"The 'low' and 'high' parameters of rise_time must satisfy "
+                         f"0 <= low < high <= 1. Got {low!r}, {high!r} instead.")
     return _per_column(_rise_1d, t, y, final=final, low=low, high=high)
 
 
@@ -203,6 +212,7 @@ def settling_time(t, y, final=None, band: float = 0.02):
     When y_final = y0 (a regulation response returning to zero) the band is relative to
     the largest deviation instead. ``inf`` if the signal is still outside at the end.
     """
+    check_in_range(band, "band", 0.0, 1.0, "settling_time", closed="neither")
     return _per_column(_settling_1d, t, y, final=final, band=band)
 
 
@@ -235,6 +245,8 @@ def step_info(t, y, final=None, band: float = 0.02):
 def standard_deviation(y, ddof: int = 1):
     """Sample standard deviation per column (ddof = 1 as MATLAB ``std``)."""
     cols, flat = _columns(y)
+    if not np.all(np.isfinite(cols)):
+        raise ValueError("signal contains NaN or inf")
     if cols.shape[0] <= ddof:
         raise ValueError(f"need more than {ddof} samples for a standard deviation")
     out = np.std(cols, axis=0, ddof=ddof)
@@ -258,7 +270,12 @@ def _integral(kind):
         cols, flat = _columns(e)
         if cols.shape[0] != len(t):
             raise ValueError(f"t has {len(t)} samples but the signal has {cols.shape[0]}")
-        start = t[0] if t0 is None else float(t0)
+        if not (np.all(np.isfinite(cols)) and np.all(np.isfinite(t))):
+            raise ValueError("signal contains NaN or inf")
+        start = t[0] if t0 is None else check_real(t0, "t0", kind)
+        if start > t[0]:
+            raise ValueError(f"The 't0' parameter of {kind} must not be after the first "
+                             f"sample t[0] = {t[0]:g}. Got {start!r} instead.")
         if kind == "iae":
             f = np.abs(cols)
         elif kind == "ise":

@@ -228,7 +228,7 @@ def _check_divergence(plant, block: np.ndarray, t: np.ndarray) -> None:
 
 def simulate(system, controller: Controller | None = None,
              disturbance: Disturbance | None = None, t_end: float = 30.0,
-             dt: float = 0.01, *, plant: Plant | None = None,
+             dt: float | None = None, *, plant: Plant | None = None,
              generation_rate_limit: float | None = None,
              control_limits: tuple[float, float] | None = None,
              metadata: dict | None = None) -> Trace:
@@ -244,10 +244,12 @@ def simulate(system, controller: Controller | None = None,
         Load change ΔPL(t); None means no disturbance.
     t_end : float
         Final time [s]. The trace has ``round(t_end / dt) + 1`` samples from t = 0.
-    dt : float
+    dt : float, default 0.01
         Plant step [s]; the controller's sample time must be a multiple of it.
     plant : Plant, optional
-        Any plant implementing :class:`Plant`; overrides ``system``'s linear plant.
+        Any plant implementing :class:`Plant`, used instead of ``system``'s linear plant;
+        ``dt``, ``generation_rate_limit`` and ``control_limits`` are then the plant's own
+        (passing them too is an error).
     generation_rate_limit, control_limits
         Passed to :class:`LinearPlant`.
     metadata : dict, optional
@@ -266,8 +268,15 @@ def simulate(system, controller: Controller | None = None,
         names the time and the signal.
     """
     if plant is None:
-        plant = LinearPlant(system, dt, generation_rate_limit=generation_rate_limit,
+        plant = LinearPlant(system, 0.01 if dt is None else dt,
+                            generation_rate_limit=generation_rate_limit,
                             control_limits=control_limits)
+    else:
+        given = [name for name, value in (("dt", dt), ("generation_rate_limit",
+                 generation_rate_limit), ("control_limits", control_limits)) if value is not None]
+        if given:
+            raise ValueError(f"The '{given[0]}' parameter of simulate belongs to the plant; "
+                             f"with plant=... set it on the plant instead.")
     dt = plant.dt
     t_end = check_positive(t_end, "t_end", "simulate")
     n_areas = plant.n_areas
@@ -305,6 +314,7 @@ def simulate(system, controller: Controller | None = None,
         k1 = min(k0 + stride, n_steps)
         if controller is not None:
             u = plant.limit_control(controller.step(t[k0], plant.measure()))
+            controller.applied(u)
         u_applied[k0:k1] = u
         k_end = min(k1, n_steps - 1)
         if k_end > k0:

@@ -113,3 +113,24 @@ def test_exact_model_estimate_is_the_open_loop_load_response(three_area):
     samples = np.round(d_hat.t / 0.01).astype(int)
     np.testing.assert_allclose(d_hat.values, open_loop.df[samples], atol=1e-9)
     assert np.max(np.abs(trace.u)) > 0.1          # the controller did act meanwhile
+
+
+def test_elm_with_intercept_is_linearised_where_it_was_trained(three_area):
+    # With the constant regressor the ELM saw the input 1 in training; its linearisation must
+    # be taken there (u0 = [0, 0, 0, 1]), not at 0.
+    from lfc.ident import ExtremeLearningMachine
+
+    calls = []
+
+    class Recording(ExtremeLearningMachine):
+        def to_state_space(self, dt, *, y0=None, u0=None):
+            calls.append(None if u0 is None else np.asarray(u0).copy())
+            return super().to_state_space(dt, y0=y0, u0=u0)
+
+    dist = lfc.disturbance.step([0.2] * 3) + lfc.disturbance.noise(0.1, seed=3, n_areas=3)
+    imc = IMC(pi(three_area), nominal_internal_model(three_area, TS), three_area.bias,
+              identifier=Recording(n_hidden=10, regularisation=1e-3), intercept=True,
+              warmup=5.0)
+    trace = lfc.simulate(three_area, imc, dist, t_end=12.0)
+    assert calls and all(c is not None and c[-1] == 1.0 and np.all(c[:-1] == 0) for c in calls)
+    assert np.all(np.isfinite(trace.df))

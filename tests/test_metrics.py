@@ -37,10 +37,13 @@ def test_second_order_step_info_against_formulas():
     f = lambda s, lvl: 1 - np.exp(-zeta * wn * s) * np.sin(wd * s + phi) / np.sqrt(1 - zeta ** 2) - lvl
     tr = brentq(f, 0, np.pi / wd, args=(0.9,)) - brentq(f, 0, np.pi / wd, args=(0.1,))
     assert info["rise_time"] == pytest.approx(tr, abs=1e-3)
-    # Settling: the last time the envelope-bounded response leaves the 2 % band.
-    outside = np.abs(y - 1) > 0.02
-    assert info["settling_time"] == pytest.approx(t[np.flatnonzero(outside)[-1] + 1], abs=1e-9)
-    assert info["settling_time"] < 4.6 / (zeta * wn) + 0.5
+    # Settling: the last root of |y(t) − 1| = 0.02 of the analytic response (brentq on a
+    # bracketing grid), independent of the sampled signal the metric sees.
+    g = lambda s: abs(f(s, 1.0)) - 0.02
+    grid = np.linspace(0, 30, 30_001)
+    vals = np.array([g(x) for x in grid])
+    roots = [brentq(g, grid[i], grid[i + 1]) for i in np.flatnonzero(vals[:-1] * vals[1:] < 0)]
+    assert info["settling_time"] == pytest.approx(max(roots), abs=2e-4)
 
 
 def test_first_order_rise_time():
@@ -86,3 +89,17 @@ def test_per_column_and_bad_input():
         metrics.peaks(t, np.full_like(t, np.nan))
     with pytest.raises(ValueError, match="samples"):
         metrics.peaks(t[:-1], np.sin(t))
+
+
+@pytest.mark.parametrize("call,message", [
+    (lambda t, y: metrics.peaks(t, y, min_fraction=-0.1), "min_fraction"),
+    (lambda t, y: metrics.settling_time(t, y, band=0.0), "band"),
+    (lambda t, y: metrics.rise_time(t, y, low=0.9, high=0.1), "low"),
+    (lambda t, y: metrics.iae(t, np.where(t > 1, np.nan, y)), "NaN"),
+    (lambda t, y: metrics.itae(t, y, t0=5.0), "t0"),
+    (lambda t, y: metrics.standard_deviation(np.where(t > 1, np.inf, y)), "NaN"),
+])
+def test_metric_parameters_are_validated(call, message):
+    t = np.linspace(0, 2, 201)
+    with pytest.raises(ValueError, match=message):
+        call(t, np.sin(t))

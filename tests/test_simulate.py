@@ -121,3 +121,27 @@ def test_trace_metadata_and_window(three_area):
     part = trace.window(1.0, 2.0)
     assert part.t[0] == pytest.approx(1.0) and part.t[-1] < 2.0
     assert part.df.shape == (len(part.t), 3)
+
+
+@pytest.mark.parametrize("make", ["pi", "mpc"])
+def test_no_windup_when_the_plant_limits_control(three_area, make):
+    # The plant can give at most 0.3 pu of the 0.6 pu load: the controller saturates. Once the
+    # load drops to 0.2 pu (within reach), an anti-windup controller recovers quickly; a wound-up
+    # one would stay saturated for a long time.
+    from lfc.control import MPC, PI
+    ctrl = PI(three_area) if make == "pi" else MPC(three_area, sample_time=0.1,
+                                                   prediction_horizon=20, control_horizon=3)
+    load = lfc.disturbance.step([0.6] * 3) + lfc.disturbance.step([-0.4] * 3, t0=40.0)
+    trace = lfc.simulate(three_area, ctrl, load, t_end=120.0, control_limits=(-0.3, 0.3))
+    assert np.max(np.abs(trace.u)) <= 0.3 + 1e-12
+    np.testing.assert_allclose(trace.u[-1], 0.2, atol=1e-3)
+    np.testing.assert_allclose(trace.ace[-1], 0.0, atol=1e-3)
+
+
+def test_plant_arguments_are_not_silently_ignored(three_area):
+    plant = LinearPlant(three_area, 0.01)
+    with pytest.raises(ValueError, match="'dt' parameter of simulate belongs to the plant"):
+        lfc.simulate(None, None, None, t_end=1.0, dt=0.05, plant=plant)
+    with pytest.raises(ValueError, match="control_limits"):
+        lfc.simulate(None, None, None, t_end=1.0, plant=plant, control_limits=(-1, 1))
+    assert lfc.simulate(None, None, None, t_end=1.0, plant=plant).metadata["dt"] == 0.01

@@ -26,8 +26,10 @@ def test_verdicts():
     smaller = paired_difference(base - 0.5, base + rng.normal(0, 0.01, 30))
     assert verdict(smaller, -1) == "confirmed"
     assert verdict(smaller, +1) == "not confirmed"
+    # No true difference: the interval straddles 0, so neither direction is confirmed.
     same = paired_difference(base + rng.normal(0, 0.1, 30), base)
-    assert verdict(same, -1) == "not confirmed" or same.high < 0
+    assert same.low < 0 < same.high
+    assert verdict(same, -1) == "not confirmed" and verdict(same, +1) == "not confirmed"
     assert verdict(None, -1) == "not testable"
     single = mean_interval([-0.01])
     assert single.n == 1 and verdict(single, -1) == "confirmed"

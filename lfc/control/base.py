@@ -85,6 +85,11 @@ class Controller:
                 f"The 'n_areas' parameter of {type(self).__name__} must be an integer "
                 f">= 1. Got {n_areas!r} instead."
             )
+        if isinstance(sample_time, bool) or not isinstance(sample_time, (int, float, np.number)):
+            raise TypeError(
+                f"The 'sample_time' parameter of {type(self).__name__} must be a positive "
+                f"finite number of seconds. Got {sample_time!r} instead."
+            )
         if not (np.isfinite(sample_time) and sample_time > 0):
             raise ValueError(
                 f"The 'sample_time' parameter of {type(self).__name__} must be a positive "
@@ -105,6 +110,14 @@ class Controller:
     def reset(self) -> None:
         """Return the controller to its initial condition and clear its timings."""
         self.compute_times_ = []
+
+    def applied(self, u: np.ndarray) -> None:
+        """Be told the ΔPc the plant actually applied after its actuator limits.
+
+        ``simulate`` calls it after every :meth:`step`. Controllers with memory of their own
+        output (integrators, incremental MPC) override it so that they do not wind up when
+        the plant saturates; the default does nothing.
+        """
 
     # -- public ---------------------------------------------------------------------------
     def step(self, t: float, measurement: Measurement) -> np.ndarray:

@@ -111,8 +111,9 @@ class IMC(Controller):
     controller : Controller
         The inner controller (MPC, LaguerreMPC, PI ...).
     model : control.StateSpace
-        Initial internal model, discrete at ``controller.sample_time``, inputs ΔPc of every
-        area, outputs Δf of every area (e.g. :func:`nominal_internal_model`).
+        Initial internal model, discrete at ``controller.sample_time``: inputs ΔP (or ΔPc,
+        see ``model_input``) of every area, outputs Δf of every area (e.g.
+        :func:`nominal_internal_model`).
     bias : array_like (n_areas,)
         Frequency bias β used to recompute the ACE the inner controller sees (3.11).
     model_input : {"net_power", "control"}, default "net_power"
@@ -147,7 +148,7 @@ class IMC(Controller):
     def __init__(self, controller: Controller, model: control.StateSpace, bias, *,
                  model_input: str = "net_power", identifier=None, intercept: bool = True, update_period: float = 1.0, warmup: float = 5.0,
                  filter_time_constant: float = 0.0,
-                 redesign: Callable[[Controller, control.StateSpace], None] | None = None):
+                 redesign: Callable[[Controller, control.StateSpace], bool] | None = None):
         if not isinstance(controller, Controller):
             raise TypeError("The 'controller' parameter of IMC must be an lfc Controller. "
                             f"Got {type(controller).__name__} instead.")
@@ -172,6 +173,7 @@ class IMC(Controller):
             raise ValueError("The 'update_period' parameter of IMC must be a multiple of the "
                              f"controller sample time {self.sample_time:g} s. "
                              f"Got {update_period!r} instead.")
+        self._per_update = int(round(ratio))
         self.filter_time_constant = check_positive(filter_time_constant, "filter_time_constant",
                                                    "IMC", allow_zero=True)
         self.redesign = redesign
@@ -240,9 +242,12 @@ class IMC(Controller):
             self._u_hist.append(np.array(p, dtype=float))
             self._y_hist.append(m.df.copy())
             self._pending += 1
-            per_update = int(round(self.update_period / self.sample_time))
-            if self._pending >= per_update and t + 1e-9 >= self.warmup:
+            if self._pending >= self._per_update and t + 1e-9 >= self.warmup:
                 self._reidentify(t)
+                # Only the recent past is used after the first fit (replay, fit window).
+                keep = max(self.replay_samples, self.fit_window) + 1
+                if self._fitted and len(self._u_hist) > keep:
+                    del self._u_hist[:-keep], self._y_hist[:-keep]
         self._u_prev = np.array(p, dtype=float)
         self._k += 1
         return u
@@ -268,8 +273,13 @@ class IMC(Controller):
             frozen = True
         self._pending = 0
         if not frozen:
-            new = ident.to_state_space(self.sample_time)
             n = self.n_areas
+            if self.intercept and hasattr(ident, "linearise"):
+                # A nonlinear model is linearised where it was trained: constant input = 1.
+                new = ident.to_state_space(self.sample_time, y0=np.zeros(n),
+                                           u0=np.r_[np.zeros(n), 1.0])
+            else:
+                new = ident.to_state_space(self.sample_time)
             new = control.ss(new.A, new.B[:, :n], new.C, new.D[:, :n], self.sample_time)
             if self._accept(new):
                 self._switch_model(new, u, y)
@@ -306,6 +316,14 @@ class IMC(Controller):
             return False
         # An unstable internal model would make d̂ grow without bound (IMC needs a stable G).
         return bool(np.max(np.abs(np.linalg.eigvals(model.A))) < 1.0)
+
+    def applied(self, u: np.ndarray) -> None:
+        """Forward the applied ΔPc to the inner controller (and to a ΔPc-driven model)."""
+        self.controller.applied(u)
+        if self.model_input == "control":
+            self._u_prev = np.array(u, dtype=float)
+            if self.identifier is not None and self._u_hist:
+                self._u_hist[-1] = self._u_prev.copy()
 
     #: Samples replayed through a new model to initialise its state.
     replay_samples = 300

@@ -444,6 +444,10 @@ class _PredictiveController(Controller):
             self.slack_.append(slack_max)
         return u
 
+    def applied(self, u: np.ndarray) -> None:
+        """Continue from the ΔPc the plant applied, so a saturated plant causes no windup."""
+        self._u_prev = np.array(u, dtype=float)
+
     def _constrained_move(self, t, d: _Design, x_aug, u_prev, du_free):
         qp = d.qp
         gamma_all = qp["g0"] + qp["gx"] @ x_aug + qp["gu"] @ u_prev

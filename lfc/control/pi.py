@@ -73,12 +73,28 @@ class PI(Controller):
     def reset(self) -> None:
         super().reset()
         self.integral_ = np.zeros(self.n_areas)
+        self._requested = None
+        self._increment = np.zeros(self.n_areas)
 
     def _compute(self, t: float, measurement: Measurement) -> np.ndarray:
         ace = measurement.ace
         u = self.proportional_gain * ace + self.integral_gain * self.integral_
-        self.integral_ = self.integral_ + self.sample_time * ace    # forward Euler
+        self._increment = self.sample_time * ace
+        self._requested = u
+        self.integral_ = self.integral_ + self._increment           # forward Euler
         return u
+
+    def applied(self, u: np.ndarray) -> None:
+        """Anti-windup by conditional integration: where the plant limited ΔPc and the last
+        integration step pushed further into the limit, that step is undone; steps that
+        lead out of saturation are kept."""
+        if self._requested is None:
+            return
+        excess = self._requested - np.asarray(u)
+        push = self.integral_gain * self._increment          # change of ΔPc from this step
+        windup = (np.abs(excess) > 1e-12) & (push * excess > 0)
+        if np.any(windup):
+            self.integral_ = self.integral_ - np.where(windup, self._increment, 0.0)
 
     def describe(self) -> str:
         ki = ", ".join(f"{v:g}" for v in self.integral_gain)
