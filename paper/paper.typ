@@ -28,8 +28,9 @@
   Hildreth's QP, and the adaptive Internal Model Control with least-squares, prediction-error,
   Extreme-Learning-Machine and (our addition) Kalman-filter identifiers. One notebook per
   chapter regenerates every figure and table; this paper is built from their outputs and puts
-  each published number beside the reproduced one. Every claim of the thesis receives a
-  verdict backed by a regenerated number; noisy cases are run over 20 seeds with 95 %
+  each published number beside the reproduced one. The claims of the case studies receive a
+  verdict backed by a regenerated number (the broader claims of the summaries are listed as
+  not testable); noisy cases are run over 20 seeds with 95 %
   intervals. Choices the thesis leaves open are made on stated principles, never tuned toward
   the published values, and listed in the reproduction notes with the errata we found.
 ]
@@ -68,37 +69,48 @@ Every qualitative claim of chapters 3 and 4, with the verdict the regenerated nu
 needs the whole 95 % interval of the paired seed difference on the claimed side in every cell
 the claim covers; "adaptive" is the scenario in which the MPC is redesigned from each model.
 
-// Claim and verdict columns, picked by header name from each notebook's claims table.
-#let claim-rows(path, chapter, claim-col, verdict-cols) = {
+// Source, claim and verdict columns, picked by header name from each notebook's claims table.
+#let claim-rows(path, source-col, claim-col, verdict-cols) = {
   let rows = csv-rows(path)
   let header = rows.first()
-  let ci = header.position(h => h == claim-col)
-  let vi = verdict-cols.map(v => header.position(h => h == v))
-  rows.slice(1).map(r => (chapter, r.at(ci), ..vi.map(i => r.at(i))))
+  let col(name) = header.position(h => h == name)
+  let si = col(source-col)
+  let ci = col(claim-col)
+  rows.slice(1).map(r => (r.at(si), r.at(ci), ..verdict-cols.map(v =>
+    if v == none { [--] } else { r.at(col(v)) })))
 }
-#let ch3-claims = claim-rows("/paper/generated/ch3_load_frequency_control/tables/claims_ch3.csv",
-  "3.5", "claim", ("verdict", "verdict"))
-#let pem-claims = claim-rows("/paper/generated/ch4_imc_pem/tables/claims_4_5_1.csv",
-  "4.5.1", "claim", ("verdict static", "verdict adaptive"))
-#let elm-claims = claim-rows("/paper/generated/ch4_imc_elm/tables/claims_4_5_2.csv",
-  "4.5.2", "claim", ("verdict", "verdict"))
-#let elm-cpu-claims = claim-rows("/paper/generated/ch4_imc_elm/timings/claims_cpu.csv",
-  "4.5.2", "claim", ("verdict", "verdict"))
+#let gen = "/paper/generated/"
+#let all-claims = (
+  claim-rows(gen + "ch3_load_frequency_control/tables/claims_ch3.csv", "thesis_source", "claim",
+    ("verdict", "alternative_definition")),
+  claim-rows(gen + "ch4_imc_pem/tables/claims_4_5_1.csv", "source", "claim",
+    ("verdict static", "verdict adaptive")),
+  claim-rows(gen + "ch4_imc_elm/tables/claims_4_5_2.csv", "source", "claim", ("verdict", none)),
+  claim-rows(gen + "ch4_imc_elm/tables/claims_4_5_2_stability.csv", "source", "claim", ("verdict", none)),
+  claim-rows(gen + "ch4_imc_elm/timings/claims_cpu.csv", "source", "claim", ("verdict", none)),
+).flatten()
 #figure(
-  text(size: 8.5pt, table(
-    columns: (auto, 1fr, auto, auto),
-    align: (left, left, left, left),
+  text(size: 8pt, table(
+    columns: (1.3fr, 3fr, 1fr, 1.6fr),
+    align: left,
     stroke: (x, y) => (top: if y <= 1 { 0.6pt } else { none }),
-    table.header([*Sec.*], [*Claim of the thesis*], [*Verdict*], [*Adaptive scenario*]),
-    ..ch3-claims.map(r => (r.at(0), r.at(1), r.at(2), [--])).flatten(),
-    ..pem-claims.flatten(),
-    ..elm-claims.map(r => (r.at(0), r.at(1), r.at(2), [--])).flatten(),
-    ..elm-cpu-claims.map(r => (r.at(0), r.at(1), r.at(2), [--])).flatten(),
+    table.header([*Source*], [*Claim of the thesis*], [*Verdict*], [*Variant*]),
+    ..all-claims,
   )),
-  caption: [All claims and their verdicts (Sec. 4.5.1: static and adaptive IMC scenarios;
-  Sec. 4.5.2: the adaptive IMC-ELM).],
+  caption: [Claims of the case studies and their verdicts. _Variant_: chapter 3, the verdict
+  under the alternative definition of the measured signal; Sec. 4.5.1, the adaptive scenario
+  (the MPC redesigned from each model, our construction) next to the static one.],
   kind: table,
 )
+
+The summaries (Secs. 3.6, 4.6, 5.1) restate these claims in general terms ("the proposed
+controller can work to handle the frequency dynamics better than the conventional
+controllers", "can effectively reduce the frequency and mechanical power deviation"); their
+verdicts are those of the case-study claims above. Two statements cannot be tested with the
+thesis's material: that the simulation "can be extended to a larger area power system" (a
+statement about effort; `lfc` itself handles any number of areas), and that the sequence
+responses of PI and MPC show "no significantly different" behaviour except for ΔP#sub[m]
+(a visual judgement without a stated measure; Figs. 3.14-3.15 are regenerated above).
 
 = Reproduction notes
 
@@ -112,7 +124,8 @@ the claim covers; "adaptive" is the scenario in which the MPC is redesigned from
 
 = Performance
 
-The thesis reports MATLAB 2016a CPU times on an Intel Core i7 at 2.9 GHz. Our times are wall
+The thesis reports CPU times without naming the machine for Sec. 3.5c, and on an Intel Core
+i7 at 2.9 GHz with MATLAB 2016a for Sec. 4.5.2. Our times are wall
 times of `lfc.simulate` on a 2-core machine, printed by the notebooks above; `make bench`
 prints the same ratios against named baselines measured in the same run (python-control's
 `forced_response` and `input_output_response`, and the plain MPC for the adaptive IMC).

@@ -12,7 +12,7 @@ turns each into a model of `lfc.machine` and checks it against an independent co
 == Single-area generator-load model (2.11)-(2.14)
 
 The state-space matrix printed as (2.14) puts both inputs in the wrong rows; we implement
-the scalar equations (2.11)-(2.13) (erratum E2.1). With Table 3.1's area 1 and a 0.01 pu load
+the scalar equations (2.11)-(2.13) (erratum, see the reproduction notes). With Table 3.1's area 1 and a 0.01 pu load
 step the frequency settles where the analytic $Delta f = -Delta P_L \/ (D + 1\/R)$ says.
 
 #figure(image(gen + "figures/fig_2_x_single_area_step.png", width: 80%),

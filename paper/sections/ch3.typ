@@ -76,6 +76,9 @@ F#sub[B], F#sub[C] and σ are measured on Δf, and the timings on the ΔP#sub[m]
 
 == Sequence disturbance (Table 3.6)
 
+#csv-table("/data/published/table_3_6.csv",
+  caption: [Table 3.6, the load sequence (published; used as the input of the runs below).])
+
 #fig("fig_3_14_sequence_pi.png", [Table 3.6 sequence under integral control (thesis Fig. 3.14).
   The shaded bands are ΔP#sub[L] ± 0.005 pu.])
 #fig("fig_3_15_sequence_mpc.png", [Table 3.6 sequence under the Laguerre MPC (thesis Fig. 3.15).])
@@ -125,8 +128,9 @@ for r#sub[w] = 10 at 0.1 s and for T#sub[s] = 0.2 s with r#sub[w] ≥ 1.
 
 The qualitative picture of Sec. 3.5 is partly reproduced:
 
-- *Reproduced.* The uncontrolled frequency settles at −1.64 Hz. Integral control removes the
-  offset. PI settles later than MPC.
+- *Reproduced.* The uncontrolled frequency settles at the analytic deviation of the
+  steady-state table. Integral control removes the offset (the figures; tested in
+  `tests/test_pi.py`). PI settles later than MPC.
 - *Not reproduced.* The PI is not faster than the MPC in rise or peak time. Its POR is not
   smaller.
 - *Definition and tuning.* The Cp > 1 verdict for the MPC depends on the chosen definitions and

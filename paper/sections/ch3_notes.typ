@@ -37,9 +37,9 @@
 - *Erratum (Sec. 3.5, 1.6 Hz).* "Frequency deviation ... decay in the point of 1.6 Hz" is a
   deviation of −1.64 Hz (analytic −ΣΔP#sub[L]/Σβ#sub[i]), not a frequency.
 - *Erratum (Sec. 3.5a, signal).* "The process is measured in fluctuation of ΔP#sub[m]" conflicts
-  with POR = 1 + F#sub[B]/50 Hz and with limits in Hz. The printed F#sub[B] (0.45–1.21) are also
-  too large to be pu fluctuations of ΔP#sub[m] after a 0.6 pu step under these gains: ours are
-  0.15–0.28 pu on ΔP#sub[m] − ΔP#sub[L].
+  with POR = 1 + F#sub[B]/50 Hz and with limits in Hz. The printed F#sub[B] (0.38–1.21) are also
+  large for pu fluctuations of ΔP#sub[m] after a 0.6 pu step: compare the alternative
+  (ΔP#sub[m] − ΔP#sub[L]) columns of the comparison tables.
 - *Erratum (Sec. 3.5c, tables against prose).* The thesis's own tables do not support "PI has the
   rise and peak time faster ... but late to reach the steady state": the printed PI Ts is 0.
   They do not support "small POR and high DR" in every area either: POR in 2 of 3 areas, DR only

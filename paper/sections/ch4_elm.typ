@@ -7,11 +7,15 @@ Notebook `notebooks/ch4_imc_elm.ipynb`. This section compares the Laguerre MPC
 model (10 tanh neurons) re-identified every second, and a redesign from every accepted
 model. Case I (step plus noise) is run for 20 seeds. Case II (step only) is deterministic.
 
-The key result is the adaptation table. An ELM model is used only if its linearisation at
-the nominal point is stable. No accepted model ever led to a deployed redesign, and with
-F = 1 a new internal model alone does not change the loop. So the adaptive IMC equals the
-MPC to rounding error, in every run. Every difference in Tables 4.4 and 4.5 is therefore
-zero.
+#csv-table("/data/published/table_4_3.csv",
+  caption: [Table 4.3, the simulation setup (published; `data/experiments/ch4.toml` cases elm_I and elm_II).])
+
+The key result is the adaptation table. The IMC accepts a new internal model only if its
+linearisation at the nominal point is stable (the rule is the same for every identifier),
+and the adaptive scenario deploys a redesign only if it stabilises the nominal plant. The
+table gives the accepted fraction, the deployed redesigns and the largest gap between the
+IMC and MPC loops: with F = 1 and no deployed redesign, the adaptive IMC is the MPC to
+rounding error, and so are Tables 4.4 and 4.5.
 
 #csv-table("/paper/generated/ch4_imc_elm/tables/adaptation.csv",
   caption: [ELM adaptation: accepted updates, deployed redesigns, and the gap between the two loops.])
@@ -33,13 +37,12 @@ zero.
 #csv-table("/paper/generated/ch4_imc_elm/timings/cpu_times.csv",
   caption: [CPU time of one simulated run: the thesis (MATLAB 2016a, i7 2.9 GHz) and ours (Python, this machine).])
 
-*Model size.* The table below backs, and qualifies, the choice `n_hidden = 10` in
-`ch4.toml`. Each network is identified on one seed's closed-loop data and validated on
-another seed. One-step fits are similar for 10, 30 and 100 neurons, and all are below the
-linear LS model. The linearisation at zero is unstable for every size, both on the 5-s
-warm-up window that the IMC uses for its first fit and on the whole 30-s run. Ten neurons
-come closest to stable (spectral radius about 1.02 on 30 s), which is why ch4.toml uses
-them; no size is stable on both windows, so the IMC rejects most ELM models.
+*Model size.* `ch4.toml` uses 10 hidden neurons, the smallest of the sizes in the table
+below. Each network is identified on one seed's closed-loop data and validated on another
+seed; the table gives the held-out one-step fit and the spectral radius of the
+linearisation at zero on the 5-s warm-up window (the IMC's first fit) and on the whole run,
+so the reader can see whether a larger network would have fitted better or been closer to
+stable.
 
 #csv-table("/paper/generated/ch4_imc_elm/tables/elm_model_size.csv",
   caption: [ELM model size: held-out fit and spectral radius of the linearisation at zero.])
@@ -54,12 +57,11 @@ them; no size is stable on both windows, so the IMC rejects most ELM models.
   is kept apart from the deterministic ones).])
 ]
 
-*Discussion.* The overshoot, σ and error-index claims cannot be confirmed. Our adaptive
-IMC is the MPC, because no ELM model passes the stability requirement and leads to a
-deployed redesign. The CPU ratio depends on the implementation. Ours differs from the
-thesis's 4.2–4.3, and it varies between the cases with the number of (rejected) redesign
-attempts. The comparison with [27] is "confirmed" for the mechanical power. This only
-means that our ΔPm overshoot (measured beyond the load step) is below the six quoted
-numbers. Those numbers are the thesis's own MPC values from Table 4.2 (erratum), so the
-comparison is not one with another adaptive model. Against the frequency overshoot the
-claim fails.
+*Discussion.* The overshoot, σ and error-index claims are not confirmed: the differences
+are those of the adaptation table, i.e. none when no redesign is deployed. The CPU ratio
+depends on the implementation and varies between the cases with the number of (rejected)
+redesign attempts. The comparison with [27] uses the three quoted overshoot values only
+(the quoted σ values are not compared); a "confirmed" for the mechanical power only means
+that our ΔPm overshoot (measured beyond the load step) is below them. Those numbers are the
+thesis's own MPC values from Table 4.2 (erratum), so the comparison is not one with another
+adaptive model.

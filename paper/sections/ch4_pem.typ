@@ -8,8 +8,10 @@ every second (_static_ scenario), and the IMC-MPC whose MPC is redesigned from e
 accepted model (_adaptive_ scenario). Cases I and II: 20 seeds; case III: deterministic, one
 run. The IMC of Fig. 4.2 has no filter (F = 1). Then the IMC loop is the MPC loop, whatever
 the internal model: the inner controller sees $hat(y) + (y - hat(y)) = y$. Our static
-IMC-MPC reproduces the MPC to rounding error (largest $|Delta f|$ gap $< 10^(-15)$). Every
-static-scenario difference in the tables below is therefore exactly zero. With F = 1 the
+IMC-MPC reproduces the MPC to rounding error (the adaptation table gives the largest gap),
+so every static-scenario difference in the tables below is zero. Overshoot means max |Δf|
+[Hz] (the frequency nadir) for the frequency and the largest excursion of ΔPm beyond the
+load step [pu] for the prime mover (definitions in the notes); σ is in the same units. With F = 1 the
 internal model can affect the loop only through the redesign of the adaptive scenario.
 
 #figure(grid(columns: 2, gutter: 0.6em,
@@ -42,12 +44,14 @@ every interval and the static differences, which are all zero.
   caption: [Claims of Sec. 4.5.1d. A claim over several cells counts as confirmed only if every cell is confirmed ("most": at least 5 of 9). _Published support_ counts the cells in which the thesis's own tables point the claimed way.])
 ]
 
-*Adaptation.* Almost every PEM update is accepted in cases I and II. In case III the data
-carry no information once the step has settled, so 25 of 26 updates are frozen. Redesigns
-are rare: about 1 per 30-s run in case I and fewer in case II, none in case III. The
-identified first-order model has a damping near the frequency-response characteristic
-$beta = D + 1 slash R$ rather than D, because closed-loop data mix in the governor. The
-nominal-plant stability check then rejects most redesigns.
+*Adaptation.* The adaptation table gives, per case, the fraction of accepted PEM updates
+and the redesigns deployed per run. In case III the data carry no information once the
+step has settled, so the identifier freezes. The identified first-order model has a much
+larger damping than the nominal D (compare the identified and nominal diagonals in the
+figure below): sampled every 0.1 s, the net power ΔPm − ΔPtie is not constant over a
+sample, and the governor's droop response is absorbed into the identified damping. A
+redesign from such a model is deployed only if it stabilises the nominal plant, which is
+why deployed redesigns are rare.
 
 #csv-table("/paper/generated/ch4_imc_pem/tables/adaptation.csv",
   caption: [Accepted model updates and deployed redesigns per 30-s run.])
@@ -58,9 +62,8 @@ nominal-plant stability check then rejects most redesigns.
 *Filter sensitivity.* A first-order IMC filter $F = 1 slash (lambda s + 1)$ makes the
 internal model matter even with a fixed MPC. We ran case I with 6 seeds for
 $lambda in {0.2, 0.5, 1.0}$ s. The filter delays the disturbance feedback, so σ and
-overshoot grow against the MPC. In the full table, the "larger σ" claims of case I are
-confirmed for every λ, and no "smaller overshoot" claim is. The verdicts therefore depend
-on this open choice. None of them reproduces the thesis's pattern of fourth-decimal
+overshoot grow against the MPC. The table gives the verdicts per λ: the verdicts therefore depend
+on this open choice; compare them with the thesis's pattern of fourth-decimal
 improvements.
 
 #figure(image("../generated/ch4_imc_pem/figures/fig_filter_sensitivity.png", width: 95%),
@@ -74,11 +77,12 @@ improvements.
 #csv-table("/paper/generated/ch4_imc_pem/timings/cpu_times.csv",
   caption: [Wall time of one 30-s run and of one re-identification (this machine, Python).])
 
-*Discussion.* None of the five claims of Sec. 4.5.1d is confirmed in either scenario.
-With F = 1, the static scenario is the MPC by construction. The published differences
-are in the fourth decimal, and the printed overshoots of the two controllers are equal in
-some cells. This suggests that the thesis's IMC-MPC was, in effect, its MPC plus numerical
-noise. In the adaptive scenario the rare redesigns make the response more oscillatory.
-They increase overshoot and σ in case I, the opposite of the "smaller overshoot" claims.
+*Discussion.* The claims table gives the verdicts of the five claims of Sec. 4.5.1d in both
+scenarios. With F = 1, the static scenario is the MPC by construction. Most published
+differences of cases I and II are in the fourth decimal, and the printed overshoots of the
+two controllers are equal in some cells, which is what an IMC without filter would give;
+case III's prime-mover overshoot (0.1004 against 0.1464 in area 1) is the exception our
+reading cannot produce. In the adaptive scenario the rare redesigns change the response;
+the paired differences of Tables 4.1 and 4.2 show in which cells they are resolved.
 Our absolute levels differ from the thesis's: the noise model, MPC horizon and weights,
 and the simulation length are open choices (see the notes on open choices).

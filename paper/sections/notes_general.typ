@@ -17,7 +17,9 @@
   [−max, +max] per area, held for 0.1 s (one controller sample), seeded; every noisy case runs over
   20 seeds and is reported with a 95 % t-interval.
 
-*Errata found in the thesis* (each is encoded in a test that fails if the erratum disappears):
+*Errata found in the thesis* (those in the published tables are encoded in tests that fail if
+the erratum disappears; the chapter notes below add the ones found while reproducing each
+chapter):
 
 - *Table 3.1:* β ≠ D + 1/R in areas 2 and 3 (0.3827 vs 0.3823; 0.3692 vs 0.3696).
 - *Tables 3.3 and 3.5:* the printed Cp equal 2/(6σ), not (USL − LSL)/(6σ) with the printed
@@ -25,17 +27,8 @@
   the prose "USL − LSL about 2 Hz" contradicts the printed limits, and "5 % of 50 Hz is about 1 Hz"
   is wrong (it is 2.5 Hz).
 - *Eq. (3.31) vs the tables:* (3.31) defines POR = 1st peak / setpoint, the tables use 1 + F#sub[B]/F#sub[A].
-- *Table 3.2:* the PI settling time is printed as 0 in every area, while the text says the PI settles late.
-- *Sec. 3.5c:* the thesis's own tables support "PI has the smaller POR" in 2 of 3 areas and "the
-  higher DR" only in area 2.
-- *Table 4.2:* the case III standard deviations repeat overshoot values (MPC: its own case III
-  overshoot; IMC-MPC: Table 4.1's case III frequency overshoot, area 1 taken from the MPC column).
-- *Sec. 4.5.2:* the numbers quoted for "the adaptive internal model of [27]" (0.1465, 0.1729,
-  0.1652; 0.0294, 0.0443, 0.0278) are Table 4.2's *MPC* case I values, not an adaptive model's.
 - *Table 4.5:* three "avg" cells differ from the mean of the printed areas in the last digit
   (rounding level, probably not an error).
-- *Sec. 4.5.1d:* "IMC-MPC has high standard deviation" for the prime mover; in case II its σ is
-  lower than the MPC's in every area.
 - *Eq. (2.14):* the input matrix puts both inputs in the wrong rows (with it, raising ΔP#sub[c] would
   lower the frequency); (2.11)-(2.13) are right. The labels of (2.12) (governor) and (2.13)
   (turbine) are swapped.
@@ -49,8 +42,14 @@
 - *Eq. (4.32):* continuous-time coefficients (−1/T, K/T) written into a discrete recursion; the
   discrete form is A = e#super[−T#sub[s]/T], B = K(1 − e#super[−T#sub[s]/T]). (4.39)-(4.42) use ñ both
   for the number of samples and for the input dimension.
-- *Sec. 3.5 (controllability):* rank(A#sub[i]) = 4 does not imply controllability; each area model is
-  controllable, but the interconnected system has controllability rank 4N − 1 = 11 (Σ ΔP#sub[tie] is
-  invariant).
 - *Labels:* Table 3.3 repeats Table 3.2's title; the prose cites the source papers' numbering
   ("table IV", "equations (1), (3) and (4)"); Sec. 4.5.1b says "In this case I" for case II.
+- *Table 3.4:* the MPC settling time is shorter than its rise and peak times in areas 1 and 3
+  (Ts 0.675 < Tr 1.039; Ts 0.604 < Tr 0.962), which no definition of Ts allows.
+- *Sec. 4.5.2 against its own tables:* "smaller overshoot than [27]" fails for the prime mover of
+  Table 4.4 case I (0.3080, 0.3473, 0.4318 against 0.1465, 0.1729, 0.1652), and "higher σ" fails in
+  area 2 (0.0354 < 0.0443); "smaller IAE and ITAE but higher ISE" fails for IAE in area 2
+  (1.6532 > 1.6508; 1.6792 > 1.6748) and for ISE in area 3 (0.6589 < 0.6593; 0.7626 < 0.7685).
+- *Sec. 4.5.2:* a = 0.1 is chosen "to ensure the MPC stability", while Sec. 4.5.1 and chapter 3
+  use a = 0.3 on the same plant (our verdict on the claim is in the claims table).
+- *Fig. 4.3:* the caption reads "Fig. 4.3 Fig. 1.MPC controller responses in case I".
