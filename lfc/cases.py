@@ -18,7 +18,7 @@ import numpy as np
 
 from . import disturbance as ld
 from . import metrics
-from .control.imc import IMC, nominal_internal_model, swing_parameters
+from .control.imc import IMC, net_power, nominal_internal_model, swing_parameters
 from .control.mpc import discretise_area_models
 from .experiments import (ExperimentFileError, _check_controller, _check_table, _INT1, _NONNEG,
                           _POS, build_controller)
@@ -345,7 +345,7 @@ def identification_data(trace, sample_time: float, *, intercept: bool = True):
         raise ValueError("The 'sample_time' parameter of identification_data must be a positive "
                          f"multiple of the plant step {dt:g} s. Got {sample_time!r} instead.")
     k = int(round(ratio))
-    u = (trace.dPm - trace.dPtie)[::k]
+    u = net_power(trace.dPm, trace.dPtie)[::k]
     y = trace.df[::k].copy()
     if intercept:
         u = np.hstack([u, np.ones((len(u), 1))])

@@ -77,6 +77,9 @@ class Area:
     bias: float | None = None
     name: str = ""
 
+    def __post_init__(self):
+        _check_area(self, "Area")
+
     @property
     def natural_bias(self) -> float:
         """Area frequency response characteristic β = D + 1/R [pu/Hz], eq. (3.22)."""
@@ -192,7 +195,7 @@ class PowerSystem:
 
         ``areas`` may hold :class:`Area` objects or dicts of their fields.
         """
-        areas = [a if isinstance(a, Area) else Area(**a) for a in areas]
+        areas = [a if isinstance(a, Area) else Area(**a) for a in areas]  # validated on creation
         return cls(areas, tie_coefficients, **kwargs)
 
     def with_areas(self, **changes) -> "PowerSystem":
@@ -405,8 +408,10 @@ def load_system(path) -> PowerSystem:
         for f, v in raw.items():
             if f != "name" and (isinstance(v, bool) or not isinstance(v, (int, float))):
                 raise SystemFileError(f"{where}.{f}: must be a number; got {v!r}")
-        area = Area(**{**raw, "name": str(raw.get("name", f"area{i + 1}"))})
-        _check_area(area, where)
+        try:
+            area = Area(**{**raw, "name": str(raw.get("name", f"area{i + 1}"))})
+        except SystemFileError as exc:   # name the file and the area, not just "Area"
+            raise SystemFileError(where + str(exc)[len("Area"):]) from None
         areas.append(area)
     ties = data["tie_lines"]
     if not isinstance(ties, dict) or "coefficients" not in ties:

@@ -171,3 +171,9 @@ def test_with_areas_changes_plant_only(three_area):
     changed = three_area.with_areas(governor_time_constant=[0.09, 0.05, 0.08])
     np.testing.assert_allclose(changed.parameter("governor_time_constant"), [0.09, 0.05, 0.08])
     np.testing.assert_allclose(three_area.parameter("governor_time_constant"), [0.08, 0.06, 0.07])
+
+
+def test_area_validated_on_creation():
+    with pytest.raises(SystemFileError, match=r"Area\.droop: .*> 0"):
+        lfc.Area(damping=0.01, inertia_2h=0.2, droop=0.0, governor_time_constant=0.1,
+                 turbine_time_constant=0.3)

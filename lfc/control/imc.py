@@ -54,7 +54,7 @@ from .._validation import check_positive
 from ..trace import Series
 from .base import Controller, Measurement
 
-__all__ = ["IMC", "nominal_internal_model", "swing_parameters", "MODEL_INPUTS"]
+__all__ = ["IMC", "nominal_internal_model", "swing_parameters", "net_power", "MODEL_INPUTS"]
 
 
 MODEL_INPUTS = ("net_power", "control")
@@ -85,6 +85,12 @@ def nominal_internal_model(system, sample_time: float,
     C = np.zeros((n, 4 * n))
     C[np.arange(n), 4 * np.arange(n) + 2] = 1.0
     return control.c2d(control.ss(A, Bc, C, np.zeros((n, n))), sample_time, method="zoh")
+
+
+def net_power(dPm, dPtie):
+    """Power input of each area's swing equation without the unmeasured load, ΔP = ΔPm − ΔPtie
+    (2.11), the input of the ``"net_power"`` internal model (4.32). Any matching shapes."""
+    return np.asarray(dPm) - np.asarray(dPtie)
 
 
 def swing_parameters(model: control.StateSpace):
@@ -237,7 +243,7 @@ class IMC(Controller):
         seen = Measurement(df=df_seen, dPtie=m.dPtie, ace=m.dPtie + self.bias * df_seen,
                            dPm=m.dPm, dPg=m.dPg, neighbour_df=m.neighbour_df)
         u = self.controller.step(t, seen)
-        p = u if self.model_input == "control" else m.dPm - m.dPtie
+        p = u if self.model_input == "control" else net_power(m.dPm, m.dPtie)
         if self.identifier is not None:
             self._u_hist.append(np.array(p, dtype=float))
             self._y_hist.append(m.df.copy())
