@@ -13,6 +13,7 @@
 #set par(justify: true)
 #set heading(numbering: "1.1")
 #show figure.where(kind: table): set figure.caption(position: top)
+#show figure.where(kind: table): set block(breakable: true)
 #show link: set text(fill: rgb("#1f4e99"))
 
 #align(center)[
