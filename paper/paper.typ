@@ -16,6 +16,29 @@
 #show figure.where(kind: table): set block(breakable: true)
 #show link: set text(fill: rgb("#1f4e99"))
 
+// Source, claim and verdict columns, picked by header name from each notebook's claims table.
+#let claim-rows(path, source-col, claim-col, verdict-cols) = {
+  let rows = csv-rows(path)
+  let header = rows.first()
+  let col(name) = header.position(h => h == name)
+  let si = col(source-col)
+  let ci = col(claim-col)
+  rows.slice(1).map(r => (r.at(si), r.at(ci), ..verdict-cols.map(v =>
+    if v == none { [--] } else { r.at(col(v)) })))
+}
+#let gen = "/paper/generated/"
+#let all-claims = (
+  claim-rows(gen + "ch3_load_frequency_control/tables/claims_ch3.csv", "thesis_source", "claim",
+    ("verdict", "alternative_definition")),
+  claim-rows(gen + "ch4_imc_pem/tables/claims_4_5_1.csv", "source", "claim",
+    ("verdict static", "verdict adaptive")),
+  claim-rows(gen + "ch4_imc_elm/tables/claims_4_5_2.csv", "source", "claim", ("verdict", none)),
+  claim-rows(gen + "ch4_imc_elm/tables/claims_4_5_2_stability.csv", "source", "claim", ("verdict", none)),
+  claim-rows(gen + "ch4_imc_elm/timings/claims_cpu.csv", "source", "claim", ("verdict", none)),
+).flatten()
+#let n-claims = all-claims.len() / 4
+#let n-confirmed = range(int(n-claims)).filter(i => all-claims.at(4 * i + 2) == "confirmed").len()
+
 #align(center)[
   #text(size: 16pt, weight: "bold", title)
   #v(0.4em)
@@ -30,10 +53,13 @@
   Extreme-Learning-Machine and (our addition) Kalman-filter identifiers. One notebook per
   chapter regenerates every figure and table; this paper is built from their outputs and puts
   each published number beside the reproduced one. The claims of the case studies receive a
-  verdict backed by a regenerated number (the broader claims of the summaries are listed as
-  not testable); noisy cases are run over 20 seeds with 95 %
+  verdict backed by a regenerated number (the summaries' general claims inherit them); noisy cases are run over 20 seeds with 95 %
   intervals. Choices the thesis leaves open are made on stated principles, never tuned toward
-  the published values, and listed in the reproduction notes with the errata we found.
+  the published values, and listed in the reproduction notes with the errata we found. Of the
+  #int(n-claims) claims of the case studies, #n-confirmed are confirmed by the regenerated
+  numbers (Section 5); in particular, with the IMC structure of Fig. 4.2 and no filter the
+  IMC-MPC is algebraically the MPC, so the chapter-4 improvements cannot be reproduced
+  without choices the thesis does not state.
 ]
 
 = Introduction and scope
@@ -70,26 +96,6 @@ Every qualitative claim of chapters 3 and 4, with the verdict the regenerated nu
 needs the whole 95 % interval of the paired seed difference on the claimed side in every cell
 the claim covers; "adaptive" is the scenario in which the MPC is redesigned from each model.
 
-// Source, claim and verdict columns, picked by header name from each notebook's claims table.
-#let claim-rows(path, source-col, claim-col, verdict-cols) = {
-  let rows = csv-rows(path)
-  let header = rows.first()
-  let col(name) = header.position(h => h == name)
-  let si = col(source-col)
-  let ci = col(claim-col)
-  rows.slice(1).map(r => (r.at(si), r.at(ci), ..verdict-cols.map(v =>
-    if v == none { [--] } else { r.at(col(v)) })))
-}
-#let gen = "/paper/generated/"
-#let all-claims = (
-  claim-rows(gen + "ch3_load_frequency_control/tables/claims_ch3.csv", "thesis_source", "claim",
-    ("verdict", "alternative_definition")),
-  claim-rows(gen + "ch4_imc_pem/tables/claims_4_5_1.csv", "source", "claim",
-    ("verdict static", "verdict adaptive")),
-  claim-rows(gen + "ch4_imc_elm/tables/claims_4_5_2.csv", "source", "claim", ("verdict", none)),
-  claim-rows(gen + "ch4_imc_elm/tables/claims_4_5_2_stability.csv", "source", "claim", ("verdict", none)),
-  claim-rows(gen + "ch4_imc_elm/timings/claims_cpu.csv", "source", "claim", ("verdict", none)),
-).flatten()
 #figure(
   text(size: 8pt, table(
     columns: (1.3fr, 3fr, 1fr, 1.6fr),
