@@ -343,6 +343,14 @@ class Identifier:
         self._update(u_new, y_new)
         return self
 
+    def _trim(self, u, y):
+        """The last ``window`` samples of (u, y), copied: the sliding window of the
+        identifiers that have a ``window`` parameter (all data when it is None)."""
+        window = getattr(self, "window", None)
+        if window is not None and u.shape[0] > window:
+            return u[-window:].copy(), y[-window:].copy()
+        return u.copy(), y.copy()
+
     def _update_unfitted(self, u_new, y_new):
         return self.fit(u_new, y_new)
 

@@ -98,11 +98,6 @@ class LeastSquares(Identifier):
         self.excitation_ = cond
         self._u_buf, self._y_buf = self._trim(u, y)
 
-    def _trim(self, u, y):
-        if self.window is not None and u.shape[0] > self.window:
-            return u[-self.window:].copy(), y[-self.window:].copy()
-        return u.copy(), y.copy()
-
     def _update(self, u_new, y_new):
         n_new = u_new.shape[0]
         # Keep the window even when frozen: it always holds the latest data.

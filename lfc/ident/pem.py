@@ -281,11 +281,6 @@ class PredictionErrorSS(Identifier):
             )
         self._u_buf, self._y_buf = self._trim(u, y)
 
-    def _trim(self, u, y):
-        if self.window is not None and u.shape[0] > self.window:
-            return u[-self.window:].copy(), y[-self.window:].copy()
-        return u.copy(), y.copy()
-
     def _update(self, u_new, y_new):
         self._u_buf, self._y_buf = self._trim(
             np.vstack([self._u_buf, u_new]), np.vstack([self._y_buf, y_new])
