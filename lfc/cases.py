@@ -186,7 +186,8 @@ def swing_redesign(system):
 
 def closed_loop_radius(system, controller) -> float:
     """Spectral radius of the nominal plant in closed loop with an unconstrained predictive
-    controller, excluding the tie-line invariant (Σ ΔPtie is conserved: eigenvalue 1).
+    controller, eq. (4.21) with the plant's own (3.12) discretised, excluding the tie-line
+    invariant (Σ ΔPtie is conserved: eigenvalue 1).
     """
     from .simulate import zoh_discretise
 
@@ -256,7 +257,8 @@ def _overshoot_beyond(t, y, final):
 
 
 def response_metrics(trace, step: float) -> dict:
-    """Columns of Tables 4.1, 4.2, 4.4 and 4.5 for every area, as (n_areas,) arrays.
+    """Columns of Tables 4.1, 4.2, 4.4 and 4.5 for every area, as (n_areas,) arrays
+    (decay ratio as eq. (3.32)).
 
     Definitions (the thesis gives none):
 

@@ -76,7 +76,7 @@ class Zero(Disturbance):
 
 
 class Step(Disturbance):
-    """Load steps ΔPL_i(t) = amplitude_i for t >= t0, else 0.
+    """Load steps ΔPL_i(t) = amplitude_i for t >= t0, else 0 (Secs. 3.5, 4.5).
 
     Parameters
     ----------
@@ -133,7 +133,7 @@ class Sequence(Disturbance):
 
 
 class Noise(Disturbance):
-    """Seeded random load noise, bounded by ``max_amplitude``.
+    """Seeded random load noise, bounded by ``max_amplitude`` (Sec. 4.5, Table 4.3).
 
     Distribution: in each hold interval ``[t0 + k h, t0 + (k + 1) h)`` every area's load is an
     independent draw, uniform on ``[-max_amplitude, +max_amplitude]`` (``"uniform"``), or

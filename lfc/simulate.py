@@ -32,7 +32,7 @@ class SimulationDiverged(FloatingPointError):
 
 
 def zoh_discretise(A: np.ndarray, B: np.ndarray, dt: float):
-    """Exact zero-order-hold discretisation ``(Ad, Bd)`` of ``ẋ = A x + B u``.
+    """Exact zero-order-hold discretisation ``(Ad, Bd)`` of ``ẋ = A x + B u`` (4.2)-(4.3).
 
     Uses the block-matrix exponential expm([[A, B], [0, 0]] dt) = [[Ad, Bd], [0, I]]
     (Van Loan), exact for inputs held constant over each step.
@@ -232,7 +232,11 @@ def simulate(system, controller: Controller | None = None,
              generation_rate_limit: float | None = None,
              control_limits: tuple[float, float] | None = None,
              metadata: dict | None = None) -> Trace:
-    """Simulate ``system`` under ``controller`` and a load ``disturbance``.
+    """Simulate ``system`` under ``controller`` and a load ``disturbance``, eqs. (3.12)-(3.13).
+
+    The plant is the state-space model (3.12) with ΔPc = w and ΔPL = u of the thesis's
+    notation, advanced exactly between samples; the controller closes the loop on the
+    measurements of (3.13) (ACE (3.11), Δf, ΔPtie, ΔPm, ΔPg).
 
     Parameters
     ----------

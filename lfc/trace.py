@@ -59,7 +59,7 @@ class Series:
 
 @dataclass
 class Trace:
-    """Signals of one simulation run.
+    """Signals of one simulation run: the states and outputs of (3.12)-(3.13) over time.
 
     Attributes
     ----------
