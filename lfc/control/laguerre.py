@@ -17,7 +17,7 @@ Discrete form used here (Wang 2009, eqs. 3.19-3.23), with β = 1 − a²::
     L(0) = √β [1, −a, a², −a³, …, (−a)^(N−1)]ᵀ
 
 (The thesis prints the continuous-time initial condition √(2p)[1 … 1]ᵀ and writes α for β
-with sign errors in the last row; see the erratum in the report.) With a = 0 the functions
+with sign errors in the last row; see the errata in the paper's reproduction notes.) With a = 0 the functions
 are unit pulses and Laguerre MPC reduces to classical MPC with Nc = N.
 """
 
