@@ -18,6 +18,7 @@ import numpy as np
 
 from . import disturbance as ld
 from . import metrics
+from .control.analysis import closed_loop_radius
 from .control.imc import IMC, net_power, nominal_internal_model, swing_parameters
 from .control.mpc import discretise_area_models
 from .experiments import (ExperimentFileError, _check_controller, _check_table, _INT1, _NONNEG,
@@ -182,26 +183,6 @@ def swing_redesign(system):
             return False
         return True
     return redesign
-
-
-def closed_loop_radius(system, controller) -> float:
-    """Spectral radius of the nominal plant in closed loop with an unconstrained predictive
-    controller, eq. (4.21) with the plant's own (3.12) discretised, excluding the tie-line
-    invariant (Σ ΔPtie is conserved: eigenvalue 1).
-    """
-    from .simulate import zoh_discretise
-
-    A, Bc, _, C = system.matrices()
-    Ad, Bd = zoh_discretise(A, Bc, controller.sample_time)
-    n = system.n_areas
-    Ak, Bk, Ck, Dk = controller.as_state_space(C[:n])
-    closed = np.block([[Ad + Bd @ Dk, Bd @ Ck], [Bk, Ak]])
-    eig = np.linalg.eigvals(closed)
-    # Drop the eigenvalue of the conserved tie-line sum, but only if it is really at 1.
-    nearest = int(np.argmin(np.abs(eig - 1.0)))
-    if abs(eig[nearest] - 1.0) < 1e-8:
-        eig = np.delete(eig, nearest)
-    return float(np.max(np.abs(eig)))
 
 
 def build_imc(study: dict, system, controller_name: str, identifier_name: str | None,

@@ -105,7 +105,7 @@ class Trace:
                       s.values[(s.t >= t_start) & (s.t < t_stop)], s.labels, s.unit)
             for k, s in self.extras.items()
         }
-        return Trace(self.t[keep], *(getattr(self, n)[keep] for n in SIGNALS),
+        return Trace(self.t[keep], **{n: getattr(self, n)[keep] for n in SIGNALS},
                      extras=extras, metadata=dict(self.metadata))
 
     def to_rerun(self, path, *, application_id: str = "lfc") -> None:

@@ -1,20 +1,8 @@
-"""Closed-loop matrices of the discretised plant and a linear controller, for the tests."""
+"""Closed-loop checks shared by the controller tests."""
 
 import numpy as np
 
-from lfc.simulate import zoh_discretise
-
-
-def closed_loop_matrix(system, controller, dt):
-    """Acl of [x; ξ] for plant x+ = Ad x + Bd u and controller ξ+ = Ak ξ + Bk x, u = Ck ξ + Dk x.
-
-    ``dt`` must equal the controller sample time (the plant is discretised by ZOH at it).
-    """
-    A, Bc, _, C = system.matrices()
-    n = system.n_areas
-    Ad, Bd = zoh_discretise(A, Bc, dt)
-    Ak, Bk, Ck, Dk = controller.as_state_space(C[:n])
-    return np.block([[Ad + Bd @ Dk, Bd @ Ck], [Bk, Ak]])
+from lfc.control.analysis import closed_loop_matrix  # noqa: F401  (re-exported for the tests)
 
 
 def check_stable(system, Acl):
@@ -34,3 +22,11 @@ def check_stable(system, Acl):
     rest = np.delete(eig, k)
     assert np.max(np.abs(rest)) < 1.0 - 1e-6, np.max(np.abs(rest))
     return np.max(np.abs(rest))
+
+
+def assert_offset_free(trace, load, atol):
+    """The LFC objective after a load step: ACE and Δf back to 0, each area serving its own
+    load ΔPm_i = ΔPL_i (the analytic steady state of a loop with integral action)."""
+    np.testing.assert_allclose(trace.ace[-1], 0.0, atol=atol)
+    np.testing.assert_allclose(trace.df[-1], 0.0, atol=atol)
+    np.testing.assert_allclose(trace.dPm[-1], load, atol=atol)

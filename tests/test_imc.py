@@ -9,6 +9,8 @@ from lfc.control.imc import IMC, nominal_internal_model
 from lfc.control.pi import PI
 from lfc.ident import LeastSquares
 
+from closed_loop import assert_offset_free
+
 TS = 0.1
 
 
@@ -37,9 +39,7 @@ def test_exact_model_zero_offset_and_stability_with_filter(three_area, tau):
     imc = IMC(pi(three_area), model, three_area.bias, filter_time_constant=tau)
     trace = lfc.simulate(three_area, imc, lfc.disturbance.step([0.2] * 3), t_end=300.0)
     # Zero offset: ACE and Δf return to zero and each area carries its own load.
-    np.testing.assert_allclose(trace.ace[-1], 0.0, atol=1e-4)
-    np.testing.assert_allclose(trace.df[-1], 0.0, atol=1e-4)
-    np.testing.assert_allclose(trace.dPm[-1], 0.2, atol=1e-3)
+    assert_offset_free(trace, 0.2, atol=1e-3)
     # The filter changes the transient (the model matters through F).
     plain = lfc.simulate(three_area, pi(three_area), lfc.disturbance.step([0.2] * 3), t_end=300.0)
     assert np.max(np.abs(trace.u - plain.u)) > 1e-4

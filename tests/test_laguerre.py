@@ -8,7 +8,7 @@ from numpy.polynomial import polynomial as P
 import lfc
 from lfc.control import MPC, Constraints, LaguerreMPC, laguerre_network, laguerre_sequence
 
-from closed_loop import check_stable, closed_loop_matrix
+from closed_loop import check_stable, closed_loop_matrix, assert_offset_free
 
 
 def test_network_matches_wang_discrete_form():
@@ -66,17 +66,15 @@ def test_a_nonzero_differs_from_classical(three_area):
 
 def test_default_laguerre_closed_loop_is_stable_and_offset_free(three_area):
     ctrl = LaguerreMPC(three_area, sample_time=0.1, prediction_horizon=61)
-    check_stable(three_area, closed_loop_matrix(three_area, ctrl, 0.1))
+    check_stable(three_area, closed_loop_matrix(three_area, ctrl))
     trace = lfc.simulate(three_area, ctrl, lfc.disturbance.step([0.6, 0.6, 0.6]),
                          t_end=60.0, dt=0.01)
-    np.testing.assert_allclose(trace.ace[-1], 0.0, atol=1e-6)
-    np.testing.assert_allclose(trace.df[-1], 0.0, atol=1e-6)
-    np.testing.assert_allclose(trace.dPm[-1], 0.6, atol=1e-6)
+    assert_offset_free(trace, 0.6, atol=1e-6)
 
 
 def test_ch4_elm_parameters_are_stable(three_area):
     ctrl = LaguerreMPC(three_area, a=0.1, N=4, sample_time=0.1, prediction_horizon=61)
-    check_stable(three_area, closed_loop_matrix(three_area, ctrl, 0.1))
+    check_stable(three_area, closed_loop_matrix(three_area, ctrl))
 
 
 def test_constrained_laguerre_respects_bounds(three_area):

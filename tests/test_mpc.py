@@ -10,7 +10,7 @@ from lfc.control import (MPC, Constraints, LaguerreMPC, augment_incremental,
                          discretise_area_models, prediction_matrices)
 from lfc.simulate import zoh_discretise
 
-from closed_loop import check_stable, closed_loop_matrix
+from closed_loop import check_stable, closed_loop_matrix, assert_offset_free
 
 STEP = [0.6, 0.6, 0.6]
 DEFAULT = dict(sample_time=0.1, prediction_horizon=61, control_horizon=4)
@@ -95,11 +95,9 @@ def test_area_models_match_python_control_c2d(three_area):
 @pytest.mark.parametrize("decentralised", [True, False])
 def test_default_mpc_stable_and_offset_free(three_area, decentralised):
     ctrl = MPC(three_area, decentralised=decentralised, **DEFAULT)
-    check_stable(three_area, closed_loop_matrix(three_area, ctrl, 0.1))
+    check_stable(three_area, closed_loop_matrix(three_area, ctrl))
     trace = lfc.simulate(three_area, ctrl, lfc.disturbance.step(STEP), t_end=60.0, dt=0.01)
-    np.testing.assert_allclose(trace.ace[-1], 0.0, atol=1e-6)
-    np.testing.assert_allclose(trace.df[-1], 0.0, atol=1e-6)
-    np.testing.assert_allclose(trace.dPm[-1], STEP, atol=1e-6)   # each area serves its load
+    assert_offset_free(trace, STEP, atol=1e-6)
 
 
 def test_unequal_loads_each_area_serves_its_own(three_area):
@@ -133,7 +131,7 @@ def test_simulation_matches_linear_law_and_decays(three_area):
 def test_input_form_leaves_an_offset(three_area):
     """The printed augmentation (4.6)-(4.7) has no integral action against the load."""
     ctrl = MPC(three_area, augmentation="input", **DEFAULT)
-    check_stable(three_area, closed_loop_matrix(three_area, ctrl, 0.1))
+    check_stable(three_area, closed_loop_matrix(three_area, ctrl))
     trace = lfc.simulate(three_area, ctrl, lfc.disturbance.step(STEP), t_end=60.0, dt=0.01)
     assert np.abs(trace.ace[-1]).min() > 0.1
 

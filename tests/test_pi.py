@@ -7,7 +7,7 @@ import pytest
 import lfc
 from lfc.control import PI, Measurement
 
-from closed_loop import check_stable, closed_loop_matrix
+from closed_loop import check_stable, closed_loop_matrix, assert_offset_free
 
 
 def measurement(ace):
@@ -37,12 +37,10 @@ def test_thesis_defaults(three_area):
 
 def test_default_pi_closed_loop_stable_and_offset_free(three_area):
     ctrl = PI(three_area)
-    check_stable(three_area, closed_loop_matrix(three_area, ctrl, 0.01))
+    check_stable(three_area, closed_loop_matrix(three_area, ctrl))
     trace = lfc.simulate(three_area, ctrl, lfc.disturbance.step([0.6, 0.6, 0.6]),
                          t_end=250.0, dt=0.01)
-    np.testing.assert_allclose(trace.ace[-1], 0.0, atol=1e-5)
-    np.testing.assert_allclose(trace.df[-1], 0.0, atol=1e-5)
-    np.testing.assert_allclose(trace.dPm[-1], 0.6, atol=1e-5)
+    assert_offset_free(trace, 0.6, atol=1e-5)
 
 
 def test_closed_loop_matches_continuous_pi_in_python_control(three_area):

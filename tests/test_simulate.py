@@ -121,6 +121,9 @@ def test_trace_metadata_and_window(three_area):
     part = trace.window(1.0, 2.0)
     assert part.t[0] == pytest.approx(1.0) and part.t[-1] < 2.0
     assert part.df.shape == (len(part.t), 3)
+    rows = slice(100, 200)   # t in [1, 2) at dt = 0.01
+    for name in ("df", "dPg", "dPm", "dPtie", "ace", "u", "dPL"):
+        np.testing.assert_array_equal(part.signal(name), trace.signal(name)[rows])
 
 
 @pytest.mark.parametrize("make", ["pi", "mpc"])

@@ -309,8 +309,12 @@ class _PredictiveController(Controller):
             designs.append(self._design(A, B, C))
         self.models_ = checked
         self._designs = designs
-        self.gains_ = [d.K for d in designs]
         return self
+
+    @property
+    def gains_(self) -> list:
+        """Unconstrained receding-horizon gains K, Δu(k) = −K x̃(k), one per agent (4.22)."""
+        return [d.K for d in self._designs]
 
     def _design(self, A, B, C) -> _Design:
         A_aug, B_aug, C_aug = augment_incremental(A, B, C, augmentation=self.augmentation)

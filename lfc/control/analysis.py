@@ -1,0 +1,40 @@
+"""Closed-loop analysis of the nominal linear plant with an unconstrained linear controller.
+
+Every linear controller of :mod:`lfc.control` (PI, MPC, LaguerreMPC) can express its law as
+a discrete LTI system from the plant state to ΔPc, ``as_state_space(C_ace)``; together with
+the ZOH-discretised plant (3.12) this gives the closed-loop matrix of eq. (4.21).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..simulate import zoh_discretise
+
+__all__ = ["closed_loop_matrix", "closed_loop_radius"]
+
+
+def closed_loop_matrix(system, controller) -> np.ndarray:
+    """Closed-loop matrix of [x; ξ], eq. (4.21) with a dynamic controller.
+
+    Plant x+ = Ad x + Bd u (ZOH of (3.12) at the controller's sample time), controller
+    ξ+ = Ak ξ + Bk x, u = Ck ξ + Dk x from ``controller.as_state_space``.
+    """
+    A, Bc, _, C = system.matrices()
+    Ad, Bd = zoh_discretise(A, Bc, controller.sample_time)
+    Ak, Bk, Ck, Dk = controller.as_state_space(C[:system.n_areas])
+    return np.block([[Ad + Bd @ Dk, Bd @ Ck], [Bk, Ak]])
+
+
+def closed_loop_radius(system, controller) -> float:
+    """Spectral radius of :func:`closed_loop_matrix`, excluding the tie-line invariant.
+
+    With symmetric ties Σ ΔPtie is conserved, so one eigenvalue is exactly 1 whatever the
+    controller; it is dropped only when it really is at 1, so a nearby unstable eigenvalue
+    is never hidden.
+    """
+    eig = np.linalg.eigvals(closed_loop_matrix(system, controller))
+    nearest = int(np.argmin(np.abs(eig - 1.0)))
+    if abs(eig[nearest] - 1.0) < 1e-8:
+        eig = np.delete(eig, nearest)
+    return float(np.max(np.abs(eig)))
