@@ -29,7 +29,7 @@ from .simulate import simulate
 from .stats import mean_interval, paired_difference, verdict
 
 __all__ = ["load_study", "build_identifier", "case_plant", "case_disturbance", "build_imc",
-           "run_case", "response_metrics", "swing_redesign", "closed_loop_radius", "compare", "Comparison",
+           "run_case", "response_metrics", "case_seeds", "uses_intercept", "controller_factory", "swing_redesign", "closed_loop_radius", "compare", "Comparison",
            "IDENTIFIERS"]
 
 IDENTIFIERS = {
@@ -185,6 +185,31 @@ def swing_redesign(system):
     return redesign
 
 
+def case_seeds(study: dict, case_name: str, seeds) -> list:
+    """The seeds to run a case with: all of them when it is noisy, one run when it is
+    deterministic (no noise: every seed would give the same trace)."""
+    seeds = list(seeds)
+    return seeds if study["cases"][case_name]["noise"] > 0 else seeds[:1]
+
+
+def uses_intercept(study: dict, identifier_name: str, default: bool = True) -> bool:
+    """Whether the IMC identifies with a constant regressor for this identifier: not for the
+    ELM, whose hidden biases already represent a constant load."""
+    return default and study["identifiers"][identifier_name]["kind"] != "elm"
+
+
+def controller_factory(study: dict, system, controller_name: str,
+                       identifier_name: str | None = None, scenario: str | None = None,
+                       **overrides):
+    """A callable ``seed -> Controller`` for :func:`run_seeds`: the plain controller
+    ``controller_name`` when ``scenario`` is None, else :func:`build_imc` around it."""
+    if scenario is None:
+        spec = study["controllers"][controller_name]
+        return lambda seed: build_controller(system, spec)
+    return lambda seed: build_imc(study, system, controller_name, identifier_name,
+                                  scenario=scenario, seed=seed, **overrides)
+
+
 def build_imc(study: dict, system, controller_name: str, identifier_name: str | None,
               *, scenario: str = "static", seed: int = 0, **overrides) -> IMC:
     """The IMC-MPC of the study around a fresh controller ``controller_name``.
@@ -205,8 +230,8 @@ def build_imc(study: dict, system, controller_name: str, identifier_name: str | 
     if identifier_name is not None:
         identifier = build_identifier(study["identifiers"][identifier_name], seed_offset=seed)
     intercept = options.get("intercept", True)
-    if identifier_name is not None and study["identifiers"][identifier_name]["kind"] == "elm":
-        intercept = False  # the hidden biases already represent a constant load
+    if identifier_name is not None:
+        intercept = uses_intercept(study, identifier_name, intercept)
     return IMC(inner, model, system.bias, model_input=model_input, identifier=identifier,
                intercept=intercept, update_period=options.get("update_period", 1.0),
                warmup=options.get("warmup", 5.0),

@@ -15,7 +15,8 @@ from pathlib import Path
 
 import numpy as np
 
-__all__ = ["write_csv", "read_csv", "save_figure", "format_value", "check_parameters"]
+__all__ = ["write_csv", "read_csv", "save_figure", "format_value", "check_parameters",
+           "show_table", "markdown_table"]
 
 
 def format_value(value, fmt: str = ".4f") -> str:
@@ -92,6 +93,26 @@ def read_csv(path) -> tuple[list[str], list[list[str]]]:
     if not rows:
         raise ValueError(f"{path}: no header row")
     return rows[0], rows[1:]
+
+
+def markdown_table(header, rows, fmt: str = ".4g") -> str:
+    """A small table as markdown; floats formatted with ``fmt``, everything else with str."""
+    def cell(v):
+        return format(v, fmt) if isinstance(v, (float, np.floating)) else str(v)
+    lines = ["| " + " | ".join(map(str, header)) + " |", "|" + "---|" * len(header)]
+    lines += ["| " + " | ".join(cell(v) for v in row) + " |" for row in rows]
+    return "\n".join(lines)
+
+
+def show_table(header, rows, fmt: str = ".4g") -> None:
+    """Display :func:`markdown_table` in a notebook (printed outside Jupyter)."""
+    text = markdown_table(header, rows, fmt)
+    try:
+        from IPython.display import Markdown, display
+    except ImportError:  # pragma: no cover - IPython is part of the environment
+        print(text)
+        return
+    display(Markdown(text))
 
 
 def save_figure(fig, path, dpi: int = 150) -> Path:

@@ -15,7 +15,8 @@ from dataclasses import dataclass
 import numpy as np
 from scipy import stats
 
-__all__ = ["Interval", "mean_interval", "paired_difference", "verdict", "VERDICTS"]
+__all__ = ["Interval", "mean_interval", "paired_difference", "verdict", "claimed_direction",
+           "format_interval", "VERDICTS"]
 
 VERDICTS = ("confirmed", "not confirmed", "not testable")
 
@@ -70,6 +71,29 @@ def paired_difference(a, b, level: float = 0.95) -> Interval:
     if a.shape != b.shape:
         raise ValueError(f"paired samples differ in length: {len(a)} vs {len(b)}")
     return mean_interval(a - b, level)
+
+
+def format_interval(interval: Interval, spec: str = ".4f") -> str:
+    """Table cell ``"mean [low, high]"`` (just the mean for one deterministic run)."""
+    from .report import format_value
+
+    f = lambda x: format_value(float(x), spec)
+    if interval.n == 1:
+        return f(interval.mean)
+    return f"{f(interval.mean)} [{f(interval.low)}, {f(interval.high)}]"
+
+
+def claimed_direction(published_baseline: float, published_candidate: float,
+                      erratum: bool = False) -> tuple[str, int]:
+    """The direction a published pair claims: ("smaller", −1), ("larger", +1), or no claim
+    (sign 0) when the values are equal or the cell is an erratum."""
+    if erratum:
+        return "n/a (erratum)", 0
+    if published_candidate < published_baseline:
+        return "smaller", -1
+    if published_candidate > published_baseline:
+        return "larger", +1
+    return "n/a (equal)", 0
 
 
 def verdict(difference: Interval | None, claimed_sign: int, tolerance: float = 1e-9) -> str:

@@ -82,3 +82,23 @@ def test_claim_verdict_all_and_most():
     assert claim_verdict(comps, cells, +1) == ("not confirmed", 0, 3)
     with pytest.raises(ValueError, match="no comparison"):
         claim_verdict(comps, [("y", 0)], -1)
+
+
+def test_seeds_intercept_and_controller_factory():
+    from pathlib import Path
+
+    import lfc
+    from lfc import cases
+    from lfc.control import LaguerreMPC
+    from lfc.control.imc import IMC
+
+    root = Path(__file__).resolve().parents[1]
+    study = cases.load_study(root / "data" / "experiments" / "ch4.toml")
+    system = lfc.load_system(root / "data" / "systems" / "three_area.toml")
+    assert cases.case_seeds(study, "pem_I", range(5)) == [0, 1, 2, 3, 4]
+    assert cases.case_seeds(study, "pem_III", range(5)) == [0]       # deterministic case
+    assert cases.uses_intercept(study, "ls") and not cases.uses_intercept(study, "elm")
+    plain = cases.controller_factory(study, system, "mpc_pem")(3)
+    imc = cases.controller_factory(study, system, "mpc_pem", "ls", scenario="static")(3)
+    assert type(plain) is LaguerreMPC and isinstance(imc, IMC) and imc.intercept
+    assert not cases.build_imc(study, system, "mpc_elm", "elm").intercept

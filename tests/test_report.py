@@ -56,3 +56,9 @@ def test_parameters_ok_and_int_for_float():
 def test_bad_parameters_name_the_parameter(values, message):
     with pytest.raises(ValueError, match=message):
         check_parameters(_namespace(**values), {"n_seeds": (lambda v: v >= 1, ">= 1")})
+
+
+def test_markdown_table():
+    from lfc.report import markdown_table
+    assert markdown_table(["a", "b"], [["x", 0.123456], [1, np.float64(2.0)]]) == (
+        "| a | b |\n|---|---|\n| x | 0.1235 |\n| 1 | 2 |")

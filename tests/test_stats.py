@@ -40,3 +40,14 @@ def test_bad_input():
         mean_interval([1.0, np.nan])
     with pytest.raises(ValueError, match="length"):
         paired_difference([1, 2], [1])
+
+
+def test_format_interval_and_claimed_direction():
+    from lfc.stats import claimed_direction, format_interval
+    assert format_interval(mean_interval([-1e-9])) == "0.0000"          # no negative zero
+    iv = mean_interval([1.0, 2.0, 3.0])
+    low, high = st.t.interval(0.95, 2, loc=2.0, scale=st.sem([1.0, 2.0, 3.0]))
+    assert format_interval(iv, ".2f") == f"2.00 [{low:.2f}, {high:.2f}]"
+    assert claimed_direction(0.2582, 0.2574) == ("smaller", -1)
+    assert claimed_direction(0.4049, 0.4049) == ("n/a (equal)", 0)
+    assert claimed_direction(0.1, 0.2, erratum=True) == ("n/a (erratum)", 0)
