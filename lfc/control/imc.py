@@ -280,12 +280,9 @@ class IMC(Controller):
         self._pending = 0
         if not frozen:
             n = self.n_areas
-            if self.intercept and hasattr(ident, "linearise"):
-                # A nonlinear model is linearised where it was trained: constant input = 1.
-                new = ident.to_state_space(self.sample_time, y0=np.zeros(n),
-                                           u0=np.r_[np.zeros(n), 1.0])
-            else:
-                new = ident.to_state_space(self.sample_time)
+            # Linearise at the nominal point, where the constant regressor (if any) is 1.
+            u0 = np.r_[np.zeros(n), 1.0] if self.intercept else np.zeros(n)
+            new = ident.to_state_space(self.sample_time, y0=np.zeros(n), u0=u0)
             new = control.ss(new.A, new.B[:, :n], new.C, new.D[:, :n], self.sample_time)
             if self._accept(new):
                 self._switch_model(new, u, y)

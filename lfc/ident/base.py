@@ -451,13 +451,16 @@ class Identifier:
             y_hat = self.simulate(u, y[0])[1:]
         return nrmse_fit_percent(y[1:], y_hat)
 
-    def to_state_space(self, dt):
+    def to_state_space(self, dt, *, y0=None, u0=None):
         """Discrete state-space model x+ = A x + B u, y = C x + D u for the MPC.
 
         Parameters
         ----------
         dt : float
             Sample time [s] of the data the model was identified from (0.1 s in Sec. 4.5).
+        y0, u0 : array_like, optional
+            Operating point of the linearisation. Linear models are the same everywhere
+            and ignore it; nonlinear ones (the ELM) linearise there.
 
         Returns
         -------
