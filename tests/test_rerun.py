@@ -127,3 +127,8 @@ def test_rejects_non_trace(tmp_path):
         bad.df = bad.df[:-1]
         write_rrd(bad, tmp_path / "x.rrd")
     assert list(tmp_path.iterdir()) == []
+
+
+def test_every_trace_signal_has_a_rerun_entity():
+    # A signal added to Trace must also be recorded; the two tables must not drift apart.
+    assert set(SIGNAL_ENTITIES) == set(SIGNALS)
