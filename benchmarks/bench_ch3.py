@@ -25,8 +25,8 @@ import control
 import numpy as np
 
 import lfc
-from lfc.experiments import build_controller, load_experiment
-from lfc.simulate import zoh_discretise
+from lfc.study.experiments import build_controller, load_experiment
+from lfc.model import zoh
 
 ROOT = Path(__file__).resolve().parents[1]
 REPEATS = 5
@@ -108,7 +108,7 @@ def main():
                       outputs=[f"dPc{i}" for i in range(n)])
     loop_c = control.interconnect([plant, pi_c], inplist=[f"dPL{i}" for i in range(n)],
                                   outlist=[f"ace{i}" for i in range(n)])
-    Ad, Bd = zoh_discretise(A, np.hstack([Bc, Bl]), dt)
+    Ad, Bd = zoh(A, np.hstack([Bc, Bl]), dt)
     plant_d = control.ss(Ad, Bd, C[:n], 0, dt, name="plant_d", inputs=plant.input_labels,
                          outputs=plant.output_labels)
     # I(k+1) = I(k) + Ts ACE(k), u(k) = Ki I(k) + Kp ACE(k): the PI of lfc.control.PI

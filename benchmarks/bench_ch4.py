@@ -14,8 +14,8 @@ from pathlib import Path
 import numpy as np
 
 import lfc
-from lfc import cases
-from lfc.experiments import build_controller
+from lfc.study import cases
+from lfc.study.experiments import build_controller
 
 ROOT = Path(__file__).resolve().parents[1]
 THESIS_MPC, THESIS_IMC = 1.5509, 6.6927

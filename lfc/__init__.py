@@ -4,12 +4,14 @@ Reproduces and extends the thesis *An Advanced Load Frequency Control Based on A
 Model Predictive Control*: an N-area power system (eqs. 3.10-3.17), PI, classical and
 Laguerre MPC with Hildreth's QP, and an adaptive Internal Model Control whose model is
 re-identified online.
+
+Layers, imports pointing one way: :mod:`lfc.study` (the thesis) → :mod:`lfc.analysis`,
+:mod:`lfc.control`, :mod:`lfc.ident` → :mod:`lfc.sim` → :mod:`lfc.model`.
 """
 
-from . import disturbance, metrics
-from .simulate import LinearPlant, Plant, SimulationDiverged, simulate
-from .system import Area, PowerSystem, SystemFileError, load_system
-from .trace import Series, Trace
+from .analysis import metrics
+from .model import Area, PowerSystem, SystemFileError, load_system
+from .sim import LinearPlant, Plant, Series, SimulationDiverged, Trace, disturbance, simulate
 
 __all__ = [
     "Area", "PowerSystem", "SystemFileError", "load_system",

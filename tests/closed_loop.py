@@ -2,7 +2,7 @@
 
 import numpy as np
 
-from lfc.control.analysis import closed_loop_matrix  # noqa: F401  (re-exported for the tests)
+from lfc.analysis.closed_loop import closed_loop_matrix  # noqa: F401  (re-exported for the tests)
 
 
 def check_stable(system, Acl):

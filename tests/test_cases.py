@@ -4,13 +4,13 @@ seed runs, claim verdicts), against hand-built data and known systems."""
 import numpy as np
 import pytest
 
-from lfc.cases import (Comparison, claim_verdict, held_out_fit, identification_data,
+from lfc.study.cases import (Comparison, claim_verdict, held_out_fit, identification_data,
                        load_study, run_case, run_seeds)
-from lfc.experiments import build_controller
+from lfc.study.experiments import build_controller
 from lfc.ident import LeastSquares
-from lfc.stats import Interval
-from lfc.system import load_system
-from lfc.trace import SIGNALS, Trace
+from lfc.analysis.stats import Interval
+from lfc.model import load_system
+from lfc.sim import SIGNALS, Trace
 
 from pathlib import Path
 
@@ -88,7 +88,7 @@ def test_seeds_intercept_and_controller_factory():
     from pathlib import Path
 
     import lfc
-    from lfc import cases
+    from lfc.study import cases
     from lfc.control import LaguerreMPC
     from lfc.control.imc import IMC
 

@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 import lfc
-from lfc import ch3
+from lfc.study import ch3
 
 SYSTEM = "data/systems/three_area.toml"
 

@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from lfc import disturbance as ld
+from lfc.sim import disturbance as ld
 
 
 def test_step_values():

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from lfc.control import PI, LaguerreMPC, MPC
-from lfc.experiments import ExperimentFileError, build_controller, load_experiment, plant_options
+from lfc.study.experiments import ExperimentFileError, build_controller, load_experiment, plant_options
 
 CH3 = Path(__file__).resolve().parents[1] / "data" / "experiments" / "ch3.toml"
 

@@ -14,7 +14,7 @@ import control
 import numpy as np
 import pytest
 
-from lfc.machine import (
+from lfc.model.machine import (
     CapabilityChart,
     PQCircle,
     SynchronousMachine,

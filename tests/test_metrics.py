@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from lfc import metrics
+from lfc.analysis import metrics
 
 
 @pytest.mark.parametrize("zeta", [0.05, 0.2, 0.4])

@@ -8,7 +8,7 @@ import pytest
 import lfc
 from lfc.control import (MPC, Constraints, LaguerreMPC, augment_incremental,
                          discretise_area_models, prediction_matrices)
-from lfc.simulate import zoh_discretise
+from lfc.model import zoh
 
 from closed_loop import check_stable, closed_loop_matrix, assert_offset_free
 
@@ -86,7 +86,7 @@ def test_area_models_match_python_control_c2d(three_area):
     """ZOH discretisation of the local model against lfc's own Van Loan discretisation."""
     for i, (A, B, C) in enumerate(discretise_area_models(three_area, 0.1)):
         m = three_area.area_model(i)
-        Ad, Bd = zoh_discretise(np.asarray(m.A), np.asarray(m.B), 0.1)
+        Ad, Bd = zoh(np.asarray(m.A), np.asarray(m.B), 0.1)
         np.testing.assert_allclose(A, Ad, atol=1e-12)
         np.testing.assert_allclose(B, Bd[:, :1], atol=1e-12)
         np.testing.assert_allclose(C, np.asarray(m.C)[:1], atol=0)
@@ -114,7 +114,7 @@ def test_simulation_matches_linear_law_and_decays(three_area):
     pulse = lfc.disturbance.sequence([[0.1, 0.2, -0.1], [0.0, 0.0, 0.0]], period=5.0)
     trace = lfc.simulate(three_area, ctrl, pulse, t_end=120.0, dt=0.1)
     A, Bc, Bl, C = three_area.matrices()
-    Ad, Bd = zoh_discretise(A, np.hstack([Bc, Bl]), 0.1)
+    Ad, Bd = zoh(A, np.hstack([Bc, Bl]), 0.1)
     Ak, Bk, Ck, Dk = ctrl.as_state_space(C[:3])
     x, xi = np.zeros(12), np.zeros(Ak.shape[0])
     for k in range(len(trace.t)):

@@ -12,7 +12,7 @@ import pytest
 import lfc
 from lfc.control import PI, LaguerreMPC, Measurement
 from lfc.control.imc import IMC, nominal_internal_model
-from lfc.simulate import Plant
+from lfc.sim import Plant
 
 
 class RK4DeadbandPlant(Plant):

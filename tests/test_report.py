@@ -9,7 +9,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 import pytest  # noqa: E402
 
-from lfc.report import check_parameters, read_csv, save_figure, write_csv  # noqa: E402
+from lfc.study.artefacts import check_parameters, read_csv, save_figure, write_csv  # noqa: E402
 
 
 def test_csv_round_trip_fixed_format(tmp_path):
@@ -59,6 +59,6 @@ def test_bad_parameters_name_the_parameter(values, message):
 
 
 def test_markdown_table():
-    from lfc.report import markdown_table
+    from lfc.study.artefacts import markdown_table
     assert markdown_table(["a", "b"], [["x", 0.123456], [1, np.float64(2.0)]]) == (
         "| a | b |\n|---|---|\n| x | 0.1235 |\n| 1 | 2 |")

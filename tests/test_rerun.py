@@ -6,8 +6,8 @@ import os
 import numpy as np
 import pytest
 
-from lfc._rerun import SIGNAL_ENTITIES, read_rrd, read_rrd_metadata, write_rrd
-from lfc.trace import SIGNALS, Series, Trace
+from lfc.sim.rerun import SIGNAL_ENTITIES, read_rrd, read_rrd_metadata, write_rrd
+from lfc.sim import SIGNALS, Series, Trace
 
 
 def _trace(seed=0, n_steps=401, n_areas=2, dt=0.05):

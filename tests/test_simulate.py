@@ -6,7 +6,8 @@ import pytest
 
 import lfc
 from lfc.control import Controller
-from lfc.simulate import LinearPlant, SimulationDiverged, zoh_discretise
+from lfc.model import zoh
+from lfc.sim import LinearPlant, SimulationDiverged
 
 from conftest import random_system
 
@@ -40,7 +41,7 @@ def test_random_system_random_loads_against_scipy_and_steady_state():
 
 def test_zoh_matches_python_control_c2d(three_area):
     A, Bc, Bl, C = three_area.matrices()
-    Ad, Bd = zoh_discretise(A, np.hstack([Bc, Bl]), 0.1)
+    Ad, Bd = zoh(A, np.hstack([Bc, Bl]), 0.1)
     sysd = control.c2d(control.ss(A, np.hstack([Bc, Bl]), C, 0), 0.1, method="zoh")
     np.testing.assert_allclose(Ad, sysd.A, atol=1e-12)
     np.testing.assert_allclose(Bd, sysd.B, atol=1e-12)

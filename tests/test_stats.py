@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 from scipy import stats as st
 
-from lfc.stats import mean_interval, paired_difference, verdict
+from lfc.analysis.stats import mean_interval, paired_difference, verdict
 
 
 def test_interval_matches_scipy_t_interval():
@@ -43,7 +43,8 @@ def test_bad_input():
 
 
 def test_format_interval_and_claimed_direction():
-    from lfc.stats import claimed_direction, format_interval
+    from lfc.analysis.stats import claimed_direction
+    from lfc.study.artefacts import format_interval
     assert format_interval(mean_interval([-1e-9])) == "0.0000"          # no negative zero
     iv = mean_interval([1.0, 2.0, 3.0])
     low, high = st.t.interval(0.95, 2, loc=2.0, scale=st.sem([1.0, 2.0, 3.0]))

@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 import lfc
-from lfc.system import SystemFileError
+from lfc.model import SystemFileError
 
 from conftest import THREE_AREA, random_system
 

@@ -5,7 +5,7 @@ plant's measurements and the time and returns the supplementary control ``ΔPc``
 area. It may hold state (integrators, previous inputs, identified models); :meth:`reset`
 returns it to its initial condition. It never sees the plant's matrices: anything model-based
 is given its model at construction, so the same controller can run against a linear
-:class:`~lfc.system.PowerSystem`, an identified model or, later, a nonlinear network.
+:class:`~lfc.model.system.PowerSystem`, an identified model or, later, a nonlinear network.
 
 Array convention: every per-area vector has shape ``(n_areas,)``; every signal history
 has shape ``(n_steps, n_areas)``.
@@ -14,49 +14,11 @@ has shape ``(n_steps, n_areas)``.
 from __future__ import annotations
 
 import time
-from typing import NamedTuple
-
 import numpy as np
 
+from ..sim.plant import Measurement
+
 __all__ = ["Measurement", "Controller"]
-
-
-class Measurement(NamedTuple):
-    """What a load-frequency controller may measure, one value per area.
-
-    Attributes
-    ----------
-    df : ndarray (n_areas,)
-        Frequency deviation Δf_i [Hz].
-    dPtie : ndarray (n_areas,)
-        Net tie-line power deviation out of area i, ΔP_tie,i [pu], eq. (3.10).
-    ace : ndarray (n_areas,)
-        Area control error ACE_i = ΔP_tie,i + β_i Δf_i [pu], eq. (3.11).
-    dPm : ndarray (n_areas,)
-        Mechanical (prime-mover) power deviation ΔP_m,i [pu].
-    dPg : ndarray (n_areas,)
-        Governor output deviation ΔP_g,i [pu].
-    neighbour_df : ndarray (n_areas,)
-        Tie-line coupling input Σ_j T_ij Δf_j [pu] seen by each area, the measured
-        disturbance of the local model (3.14)-(3.17).
-    """
-
-    df: np.ndarray
-    dPtie: np.ndarray
-    ace: np.ndarray
-    dPm: np.ndarray
-    dPg: np.ndarray
-    neighbour_df: np.ndarray
-
-    def local_state(self, area: int) -> np.ndarray:
-        """State of area ``area`` in the order of (3.14): [ΔPg, ΔPm, Δf, ΔPtie]."""
-        return np.array(
-            [self.dPg[area], self.dPm[area], self.df[area], self.dPtie[area]]
-        )
-
-    def local_states(self) -> np.ndarray:
-        """States of all areas, shape (n_areas, 4), each row ordered as (3.14)."""
-        return np.column_stack([self.dPg, self.dPm, self.df, self.dPtie])
 
 
 class Controller:

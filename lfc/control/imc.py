@@ -51,7 +51,7 @@ import control
 import numpy as np
 
 from .._validation import check_positive
-from ..trace import Series
+from ..sim.trace import Series
 from .base import Controller, Measurement
 
 __all__ = ["IMC", "nominal_internal_model", "swing_parameters", "net_power", "MODEL_INPUTS"]

@@ -16,7 +16,7 @@ Two augmentations are provided (:func:`augment_incremental`):
     disturbance drops out of Δx, so the closed loop is offset-free (the ACE returns to 0).
 
 Decentralised design (default): one controller per area, built from that area's local model
-:meth:`~lfc.system.PowerSystem.area_model` discretised by zero-order hold at the sample time,
+:meth:`~lfc.model.system.PowerSystem.area_model` discretised by zero-order hold at the sample time,
 with ΔPc as the manipulated input, ACE as the controlled output (set point 0) and the local
 state [ΔPg, ΔPm, Δf, ΔPtie] measured. The load ΔPL and the neighbour coupling Δv are treated
 as unmeasured disturbances, rejected by the integral action of the velocity form (Δv is not
@@ -145,7 +145,7 @@ def discretise_area_models(system, sample_time: float):
     """ZOH-discretised local models of every area at ``sample_time``.
 
     Returns a list of (A, B, C), one per area: B is the ΔPc column of
-    :meth:`~lfc.system.PowerSystem.area_model` (3.15) and C the ACE row (3.16).
+    :meth:`~lfc.model.system.PowerSystem.area_model` (3.15) and C the ACE row (3.16).
     """
     models = []
     for i in range(system.n_areas):
@@ -274,7 +274,7 @@ class _PredictiveController(Controller):
             Decentralised: one model per area in the measured local-state coordinates
             [ΔPg, ΔPm, Δf, ΔPtie], B (4, 1) the ΔPc input, C (1, 4) the ACE output.
             Centralised (``decentralised=False``): one model of the whole system,
-            state ordered as :mod:`lfc.system`, B (4N, N), C (N, 4N).
+            state ordered as :mod:`lfc.model.system`, B (4N, N), C (N, 4N).
         **kwargs
             The other constructor parameters.
         """
@@ -419,7 +419,7 @@ class _PredictiveController(Controller):
         return slice(0, 4 * self.n_areas), slice(0, self.n_areas)
 
     def _measured_states(self, measurement: Measurement) -> np.ndarray:
-        """Full measured state (4N,) ordered as :mod:`lfc.system`; override for observers."""
+        """Full measured state (4N,) ordered as :mod:`lfc.model.system`; override for observers."""
         return measurement.local_states().reshape(-1)
 
     def _compute(self, t: float, measurement: Measurement) -> np.ndarray:
@@ -535,7 +535,7 @@ class _PredictiveController(Controller):
         """Trace extras: per-step QP activity and output slack (only with constraints)."""
         if self.constraints is None or not self.qp_active_:
             return {}
-        from ..trace import Series
+        from ..sim.trace import Series
         t = np.arange(len(self.qp_active_)) * self.sample_time
         return {"mpc/qp_active": Series(t, np.array(self.qp_active_, float), ["qp_active"]),
                 "mpc/slack": Series(t, np.array(self.slack_), ["slack"], "pu")}

@@ -6,7 +6,7 @@
 
 Chapter 2 of the thesis is background: the swing equation, the single-area
 generator-load model, a small-signal rotor model and the P-Q operating chart. The notebook
-turns each into a model of `lfc.machine` and checks it against an independent computation
+turns each into a model of `lfc.model.machine` and checks it against an independent computation
 (python-control poles and DC gains, the power-flow equations, closed-form responses).
 
 == Single-area generator-load model (2.11)-(2.14)

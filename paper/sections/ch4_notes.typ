@@ -7,13 +7,13 @@
 - ELM: 10 hidden tanh neurons, ridge 1e-3, forgetting factor with a 300-sample memory, seeded. Our model-size table does not support the stated principle ("only the small network has a stable local linearisation"): every size is unstable at zero on our data.
 - Forgetting: RLS and Kalman use λ = 1 − 1/300 (memory equal to the window). The tracking Kalman variant uses λ = 1 with a random-walk variance of 1e-6 per sample. The excitation threshold (condition number 1e8) freezes updates on unexciting data.
 - Scenario 2 (adaptive controller): the MPC is rebuilt from the identified inertia 2H and damping D of each area (diagonal of the identified model). A redesign is deployed only if it stabilises the nominal plant.
-- *Metric definitions* (`lfc.cases.response_metrics`; the thesis gives none):
+- *Metric definitions* (`lfc.study.cases.response_metrics`; the thesis gives none):
   - Frequency overshoot: max |Δf| over the run.
   - Prime-mover overshoot: max |ΔPm − ΔPL,step| after ΔPm first reaches the load step (the whole run when there is no step).
   - Decay ratio: second over first same-sign peak of the deviation from the set point; peaks below 10 % of the largest are ignored.
   - σ: sample standard deviation over the run.
   - IAE, ISE and ITAE: of Δf over the run. Table 4.5's "avg" is the mean over the areas of each run.
-- *Statistics*: 95 % Student-t intervals over seeds. IMC − MPC differences are paired by seed. A claim is confirmed only when the whole interval lies on the claimed side of zero (`lfc.stats.verdict`). A claim over several cells needs every cell confirmed ("most": 5 of 9; "some": 1). The CPU claim counts as confirmed if the ratio interval lies in [3, 5].
+- *Statistics*: 95 % Student-t intervals over seeds. IMC − MPC differences are paired by seed. A claim is confirmed only when the whole interval lies on the claimed side of zero (`lfc.analysis.stats.verdict`). A claim over several cells needs every cell confirmed ("most": 5 of 9; "some": 1). The CPU claim counts as confirmed if the ratio interval lies in [3, 5].
 - *Errata found*:
   - Table 4.2's σ for case III repeats overshoot values: the MPC column repeats Table 4.2's case III overshoot, and the IMC-MPC column repeats Table 4.1's case III frequency overshoot (area 1 from the MPC column).
   - The numbers Sec. 4.5.2 quotes for "the other adaptive internal model of [27]" equal Table 4.2's MPC case I prime-mover values.

@@ -16,7 +16,7 @@ import numpy as np
 from scipy import stats
 
 __all__ = ["Interval", "mean_interval", "paired_difference", "verdict", "claimed_direction",
-           "format_interval", "VERDICTS"]
+           "VERDICTS"]
 
 VERDICTS = ("confirmed", "not confirmed", "not testable")
 
@@ -71,16 +71,6 @@ def paired_difference(a, b, level: float = 0.95) -> Interval:
     if a.shape != b.shape:
         raise ValueError(f"paired samples differ in length: {len(a)} vs {len(b)}")
     return mean_interval(a - b, level)
-
-
-def format_interval(interval: Interval, spec: str = ".4f") -> str:
-    """Table cell ``"mean [low, high]"`` (just the mean for one deterministic run)."""
-    from .report import format_value
-
-    f = lambda x: format_value(float(x), spec)
-    if interval.n == 1:
-        return f(interval.mean)
-    return f"{f(interval.mean)} [{f(interval.low)}, {f(interval.high)}]"
 
 
 def claimed_direction(published_baseline: float, published_candidate: float,

@@ -2,7 +2,7 @@
 
 A study file (``data/experiments/ch4.toml``) holds the open choices: ``[simulation]``,
 ``[cases.NAME]`` (load step, noise bound, plant changes), ``[controllers.NAME]`` (as in
-:mod:`lfc.experiments`), ``[imc]`` and ``[identifiers.NAME]``. :func:`load_study` validates it
+:mod:`lfc.study.experiments`), ``[imc]`` and ``[identifiers.NAME]``. :func:`load_study` validates it
 before anything runs; :func:`run_case` simulates one case for one controller and seed;
 :func:`response_metrics` computes the columns of Tables 4.1, 4.2, 4.4 and 4.5.
 """
@@ -16,17 +16,17 @@ from pathlib import Path
 
 import numpy as np
 
-from . import disturbance as ld
-from . import metrics
-from .control.analysis import closed_loop_radius
-from .control.imc import IMC, net_power, nominal_internal_model, swing_parameters
-from .control.mpc import discretise_area_models
+from ..sim import disturbance as ld
+from ..analysis import metrics
+from ..analysis.closed_loop import closed_loop_radius
+from ..control.imc import IMC, net_power, nominal_internal_model, swing_parameters
+from ..control.mpc import discretise_area_models
 from .experiments import (ExperimentFileError, _check_controller, _check_table, _INT1, _NONNEG,
                           _POS, build_controller)
-from .ident import (ExtremeLearningMachine, KalmanIdentifier, LeastSquares, PredictionErrorSS,
+from ..ident import (ExtremeLearningMachine, KalmanIdentifier, LeastSquares, PredictionErrorSS,
                     RecursiveLeastSquares)
-from .simulate import simulate
-from .stats import mean_interval, paired_difference, verdict
+from ..sim.simulate import simulate
+from ..analysis.stats import mean_interval, paired_difference, verdict
 
 __all__ = ["load_study", "build_identifier", "case_plant", "case_disturbance", "build_imc",
            "run_case", "response_metrics", "case_seeds", "uses_intercept", "controller_factory", "swing_redesign", "closed_loop_radius", "compare", "Comparison",
@@ -335,7 +335,7 @@ def identification_data(trace, sample_time: float, *, intercept: bool = True):
 
     Parameters
     ----------
-    trace : lfc.trace.Trace
+    trace : lfc.sim.Trace
         A closed-loop run (plant step ``trace.metadata['dt']``).
     sample_time : float
         Controller sample time [s]; must be a multiple of the plant step.
@@ -440,7 +440,7 @@ def claim_verdict(comparisons, cells, claimed_sign: int, *, at_least: int | None
     -------
     (str, int, int)
         "confirmed" when at least ``at_least`` (default all) cells are confirmed by
-        :func:`lfc.stats.verdict`, else "not confirmed"; confirmed count; number of cells.
+        :func:`lfc.analysis.stats.verdict`, else "not confirmed"; confirmed count; number of cells.
     """
     lookup = {}
     for c in comparisons:

@@ -41,7 +41,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.integrate import trapezoid
 
-from ._validation import check_in_range, check_real
+from .._validation import check_in_range, check_real
 
 __all__ = [
     "Peaks", "peaks", "peak_overshoot_ratio", "decay_ratio", "peak_deviation",

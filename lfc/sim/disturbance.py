@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ._validation import check_array, check_int, check_positive, check_real
+from .._validation import check_array, check_int, check_positive, check_real
 
 __all__ = ["Disturbance", "Step", "Sequence", "Noise", "Zero", "step", "sequence", "noise"]
 

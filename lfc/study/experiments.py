@@ -21,8 +21,8 @@ from __future__ import annotations
 
 import math
 
-from ._validation import read_toml
-from .control import PI, Constraints, LaguerreMPC, MPC
+from .._validation import read_toml
+from ..control import PI, Constraints, LaguerreMPC, MPC
 
 __all__ = ["ExperimentFileError", "load_experiment", "build_controller", "plant_options"]
 

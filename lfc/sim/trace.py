@@ -13,19 +13,9 @@ from typing import Any
 
 import numpy as np
 
+from .signals import SIGNALS
+
 __all__ = ["Trace", "Series", "SIGNALS"]
-
-#: The per-area signals of every trace, with their meaning and unit.
-SIGNALS: dict[str, tuple[str, str]] = {
-    "df": ("frequency deviation Δf", "Hz"),
-    "dPg": ("governor output deviation ΔPg", "pu"),
-    "dPm": ("mechanical power deviation ΔPm", "pu"),
-    "dPtie": ("tie-line power deviation ΔPtie", "pu"),
-    "ace": ("area control error ACE", "pu"),
-    "u": ("supplementary control ΔPc", "pu"),
-    "dPL": ("load disturbance ΔPL", "pu"),
-}
-
 
 @dataclass
 class Series:
@@ -115,6 +105,6 @@ class Trace:
         extras get one view each. The file is written atomically (temporary file, then
         rename). Open it with ``rerun path.rrd``.
         """
-        from ._rerun import write_rrd
+        from .rerun import write_rrd
 
         write_rrd(self, path, application_id=application_id)

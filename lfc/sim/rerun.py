@@ -1,6 +1,6 @@
 """Rerun (``.rrd``) recordings of simulation traces, and reading them back.
 
-:func:`write_rrd` logs every per-area signal of a :class:`lfc.trace.Trace` as a scalar
+:func:`write_rrd` logs every per-area signal of a :class:`lfc.sim.Trace` as a scalar
 time series on the ``"time"`` timeline (a duration timeline in seconds), one entity per
 area, plus the controller's extra series and the run metadata, with a default blueprint
 of one time-series view per signal group. :func:`read_rrd` reads the scalar series of a
@@ -28,6 +28,8 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+
+from .signals import SIGNALS
 
 __all__ = ["write_rrd", "read_rrd", "read_rrd_metadata", "SIGNAL_ENTITIES", "TIMELINE"]
 
@@ -85,8 +87,6 @@ def _metadata_markdown(metadata: dict[str, Any]) -> str:
 
 
 def _blueprint(rrb, extras: list[str]):
-    from .trace import SIGNALS
-
     views = [
         rrb.TimeSeriesView(origin=f"/{origin}", name=f"{SIGNALS[name][0]} [{SIGNALS[name][1]}]")
         for name, (_, origin) in SIGNAL_ENTITIES.items()
@@ -114,7 +114,7 @@ def write_rrd(trace, path, *, application_id: str = "lfc") -> None:
 
     Parameters
     ----------
-    trace : lfc.trace.Trace
+    trace : lfc.sim.Trace
         The trace to write.
     path : str or path-like
         Destination file; its directory must exist. An existing file is replaced.
@@ -131,11 +131,10 @@ def write_rrd(trace, path, *, application_id: str = "lfc") -> None:
     import rerun as rr
     import rerun.blueprint as rrb
 
-    from .trace import SIGNALS, Trace
-
-    if not isinstance(trace, Trace):
+    # Structural check, so that this module does not import the Trace that calls it.
+    if not all(isinstance(getattr(trace, name, None), np.ndarray) for name in ("t", *SIGNALS)):
         raise TypeError(
-            f"The 'trace' parameter of write_rrd must be an lfc.trace.Trace. "
+            f"The 'trace' parameter of write_rrd must be an lfc.sim.Trace. "
             f"Got {type(trace).__name__} instead."
         )
     if not isinstance(application_id, str) or not application_id:

@@ -23,7 +23,7 @@ from dataclasses import dataclass, replace
 import control
 import numpy as np
 
-from ._validation import check_positive, read_toml
+from .._validation import check_positive, read_toml
 
 __all__ = ["Area", "PowerSystem", "load_system", "STATE_NAMES", "SystemFileError"]
 

@@ -16,7 +16,7 @@ from pathlib import Path
 import numpy as np
 
 __all__ = ["write_csv", "read_csv", "save_figure", "format_value", "check_parameters",
-           "show_table", "markdown_table"]
+           "show_table", "markdown_table", "format_interval"]
 
 
 def format_value(value, fmt: str = ".4f") -> str:
@@ -161,3 +161,11 @@ def check_parameters(namespace: dict, constraints: dict | None = None) -> None:
         value = namespace[name]
         if not predicate(value):
             raise ValueError(f"papermill parameter '{name}' must be {description}; got {value!r}")
+
+
+def format_interval(interval: Interval, spec: str = ".4f") -> str:
+    """Table cell ``"mean [low, high]"`` (just the mean for one deterministic run)."""
+    f = lambda x: format_value(float(x), spec)
+    if interval.n == 1:
+        return f(interval.mean)
+    return f"{f(interval.mean)} [{f(interval.low)}, {f(interval.high)}]"

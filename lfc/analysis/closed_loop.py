@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..simulate import zoh_discretise
+from ..model.discretise import zoh
 
 __all__ = ["closed_loop_matrix", "closed_loop_radius"]
 
@@ -21,7 +21,7 @@ def closed_loop_matrix(system, controller) -> np.ndarray:
     ξ+ = Ak ξ + Bk x, u = Ck ξ + Dk x from ``controller.as_state_space``.
     """
     A, Bc, _, C = system.matrices()
-    Ad, Bd = zoh_discretise(A, Bc, controller.sample_time)
+    Ad, Bd = zoh(A, Bc, controller.sample_time)
     Ak, Bk, Ck, Dk = controller.as_state_space(C[:system.n_areas])
     return np.block([[Ad + Bd @ Dk, Bd @ Ck], [Bk, Ak]])
 

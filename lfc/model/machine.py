@@ -29,7 +29,7 @@ from typing import NamedTuple
 import control
 import numpy as np
 
-from ._validation import check_in_range, check_int, check_positive, check_real
+from .._validation import check_in_range, check_int, check_positive, check_real
 
 __all__ = [
     "generator_load_model",
