@@ -72,6 +72,8 @@ class AndesPlant(Plant):
     network_data : NetworkData
     bias : ndarray (n_areas,)
         β of the ACE [pu/Hz].
+    andes_system : andes.System
+        The ANDES system being simulated (re-created by :meth:`reset`).
     """
 
     def __init__(self, grouping, *, code_cache=None, divergence_bound: float = 1e3):
@@ -83,7 +85,7 @@ class AndesPlant(Plant):
         self.divergence_bound = check_positive(divergence_bound, "divergence_bound",
                                                "AndesPlant")
         self.code_cache = Path(code_cache) if code_cache is not None else default_code_cache()
-        self._ss = None
+        self.andes_system = None
         self._load()
         self.network_data = self._network_data()
         self.equivalent = equivalent_system(self.network_data, grouping.turbine_rule,
@@ -125,7 +127,7 @@ class AndesPlant(Plant):
         ss.TDS.init()
         if not ss.TDS.initialized:
             raise RuntimeError(f"ANDES time-domain initialisation of {g.case!r} failed")
-        self._ss = ss
+        self.andes_system = ss
         self._index(ss)
 
     def _index(self, ss) -> None:
@@ -181,7 +183,7 @@ class AndesPlant(Plant):
 
     def _raw(self) -> np.ndarray:
         """(ΔPg, ΔPm, Δf, ΔPtie) per area, (4, n_areas), relative to the base case."""
-        ss = self._ss
+        ss = self.andes_system
         gov = ss.TGOV1N
         valve = gov.LAG_y.v @ self._gov_to_area()
         mech = gov.pout.v @ self._gov_to_area()
@@ -201,7 +203,7 @@ class AndesPlant(Plant):
         return out
 
     def _network_data(self) -> NetworkData:
-        ss = self._ss
+        ss = self.andes_system
         gov = ss.TGOV1N
         bus = list(ss.Bus.idx.v)
         area_of = self.grouping.area_of()
@@ -240,7 +242,7 @@ class AndesPlant(Plant):
         return dptie + self.bias * df
 
     def advance(self, control: np.ndarray, loads: np.ndarray) -> np.ndarray:
-        ss = self._ss
+        ss = self.andes_system
         ss.TGOV1N.paux0.v[:] = self._control_share @ np.asarray(control, dtype=float)
         out = np.empty((len(loads), 4, self.n_areas))
         last = None
