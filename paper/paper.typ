@@ -89,6 +89,9 @@ The three-area system of the case studies (thesis Table 3.1):
 #include "sections/ch4_elm.typ"
 #include "sections/ch4_kalman.typ"
 
+= Future work: a nonlinear network and renewables
+#include "sections/network.typ"
+
 = Claims and verdicts
 
 Every qualitative claim of chapters 3 and 4, with the verdict the regenerated numbers give
