@@ -252,7 +252,7 @@ class AndesPlant(Plant):
                 last = load
             ss.TDS.config.tf = ss.dae.t + self.dt
             if not ss.TDS.run(no_summary=True) or ss.TDS.busted:
-                raise SimulationDiverged(f"ANDES time-domain step failed at t = "
+                raise SimulationDiverged(f"ANDES step failed at t = "
                                          f"{self._t:.4g} s ({self.describe()})")
             self._t += self.dt
             out[k] = self._raw()

@@ -2,8 +2,9 @@
 
 == The controllers on a nonlinear network (our extra)
 
-Notebook `notebooks/network.ipynb` (budget: about 15 s of CPU in fast mode and under two
-minutes for the full run; every network run re-loads the ANDES case, about 2 s). The thesis
+Notebook `notebooks/network.ipynb` (budget: about 75 s of CPU for the full run and 15 s in fast
+mode; every network run re-loads the ANDES case, about 2 s, and ANDES generates its code once,
+into `build/andes/`). The thesis
 names larger systems and renewable generation as future work. Every other result in this paper
 comes from the linear model (3.10)–(3.17) on which the controllers were designed. Here the plant
 is `lfc.network.AndesPlant`: the IEEE 39-bus case that ships with ANDES 2.0.0 (10 GENROU
@@ -48,17 +49,20 @@ inter-area modes that the network, with its damper windings and stabilisers, doe
 ch3.toml is not a multiple of the network step). The Laguerre MPC is the ch3.toml design,
 built on the equivalent's local area models. The adaptive IMC is `lfc.control.IMC` around the
 ch4.toml MPC, with the recursive least squares identifier (a notebook parameter; least squares is
-the alternative), in scenario 1, built as in `lfc.study.cases.build_imc`. Chapter 4's
-identification is being rewritten; this section uses the identifiers as they exist today. Both
+the alternative), in scenario 1 (fixed MPC, adaptive internal model), built as in
+`lfc.study.cases.build_imc`. Chapter 4's identification is being rewritten; this section uses
+the identifiers as they exist today. With the unit IMC filter of ch4.toml, the scenario-1 IMC
+loop equals its inner MPC's whatever the internal model (Garcia and Morari 1982), so its rows
+repeat the MPC's; scenario 2 is a notebook parameter. Both
 model-based controllers also run with r#sub[w] = 10, a point of the chapter-3 sensitivity grid.
 The cases are a 0.5 pu step in every area, the Table 3.6 sequence scaled by
 Σβ#sub[network]/Σβ#sub[Table 3.1] (so that the uncontrolled frequency deviation equals the
 thesis system's), and the step with uniform noise. Every run is repeated on the linear
 equivalent.
 
-#text(size: 6.5pt)[
-#csv-table("/paper/generated/network/tables/network_metrics.csv",
-  caption: [Chapter-3 metrics on the network and on its linear equivalent. An empty row is a run the network could not follow.])
+#text(size: 7pt)[
+#csv-table("/paper/generated/network/tables/network_summary.csv",
+  caption: [Chapter-3 metrics on the network and on its linear equivalent, means over the three areas (per area: `network_metrics.csv`). Empty cells: a run the network could not follow.])
 ]
 
 #figure(image("../generated/network/figures/network_step.png", width: 90%),
@@ -87,7 +91,9 @@ the equivalent model, the Laguerre MPC and the IMC around it demand control swin
 network cannot follow: ANDES stops converging within seconds. The same designs are well behaved
 on the linear equivalent. One decade more rate weight (r#sub[w] = 10) makes both work on the
 network. The chapter-3 and chapter-4 rankings of controllers therefore carry over only if the
-design is detuned for model error, which the thesis's equal-weight rule does not do. On the
-linear equivalent, the PI's ACE does not settle within the run, because of the equivalent's
-unstable inter-area mode. This is a limit of the line-only aggregation, not of the controller;
+design is detuned for model error, which the thesis's equal-weight rule does not do. The IMC adds nothing in scenario 1 (it equals the MPC, above), so the
+chapter-4 verdict is the MPC's. On the linear equivalent, the PI's ACE does not settle within
+the run, because of the equivalent's unstable inter-area modes. The network itself is
+stable: under every controller that runs, its σ and ACE integrals are smaller than its linear
+equivalent's, although the equivalent's first frequency peaks are sometimes smaller. This is a limit of the line-only aggregation, not of the controller;
 the equivalence table measures the gap.
