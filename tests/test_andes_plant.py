@@ -13,10 +13,12 @@ import pytest
 
 import lfc
 from lfc.control import PI
-from lfc.network import (AndesPlant, GroupingFileError, default_code_cache, load_grouping,
-                         tie_stiffness)
+from lfc.network import (AndesPlant, GroupingFileError, default_code_cache, equivalent_system,
+                         load_grouping, tie_stiffness)
 
 pytest.importorskip("andes")
+# andes 2.0.0's xlsx reader uses a pandas keyword that pandas deprecates; not ours to fix.
+pytestmark = pytest.mark.filterwarnings("ignore:The inplace keyword")
 
 ROOT = Path(__file__).resolve().parents[1]
 GROUPING = ROOT / "data" / "systems" / "ieee39_three_area.toml"
@@ -76,8 +78,8 @@ def test_chunked_advancing_equals_one_long_run(plant, tmp_path, monkeypatch):
     plant.reset()
     chunked = plant.advance(np.zeros(3), np.tile(load, (200, 1)))    # 200 one-step chunks
     other = AndesPlant(GROUPING)
+    other.apply(control=np.zeros(3), load=load)
     ss = other.andes_system
-    ss.PQ.Ppf.v[:] = other._p_load0 + other._load_share @ load
     ss.TDS.config.tf = 200 * other.dt
     assert ss.TDS.run(no_summary=True)
     once = other.measure()
@@ -91,6 +93,15 @@ def test_reruns_are_bit_identical(plant):
     runs = [lfc.simulate(None, PI(3, sample_time=0.1), lfc.disturbance.step([0.2, 0, 0]),
                          t_end=3.0, plant=plant) for _ in range(2)]
     assert np.array_equal(runs[0].df, runs[1].df) and np.array_equal(runs[0].u, runs[1].u)
+
+
+def test_bad_arguments_fail_with_one_line(plant):
+    with pytest.raises(TypeError, match="'grouping' parameter of AndesPlant"):
+        AndesPlant(3)
+    data = plant.network_data
+    broken = type(data)(**{**data.__dict__, "droop": -data.droop})
+    with pytest.raises(ValueError, match="'droop' of machine 0"):
+        equivalent_system(broken)
 
 
 def test_tie_stiffness_is_the_derivative_of_the_line_flow():

@@ -77,8 +77,11 @@ class AndesPlant(Plant):
     """
 
     def __init__(self, grouping, *, code_cache=None, divergence_bound: float = 1e3):
-        if not isinstance(grouping, Grouping):
+        if isinstance(grouping, (str, Path)):
             grouping = load_grouping(grouping)
+        elif not isinstance(grouping, Grouping):
+            raise TypeError("The 'grouping' parameter of AndesPlant must be a Grouping or the "
+                            f"path of a grouping file. Got {type(grouping).__name__} instead.")
         self.grouping = grouping
         self.n_areas = grouping.n_areas
         self.dt = check_positive(grouping.dt, "dt", "AndesPlant")
@@ -241,14 +244,31 @@ class AndesPlant(Plant):
     def area_control_error(self, df, dptie):
         return dptie + self.bias * df
 
+    def apply(self, control=None, load=None) -> None:
+        """Set the inputs ANDES holds from now on, without stepping.
+
+        Parameters
+        ----------
+        control : array_like (n_areas,), optional
+            ΔPc per area [pu]; the governors' ``paux0`` are set to their droop shares of it.
+        load : array_like (n_areas,), optional
+            ΔPL per area [pu]; each constant-power load of the area takes its base-case
+            share of it (``Ppf``).
+        """
+        ss = self.andes_system
+        if control is not None:
+            ss.TGOV1N.paux0.v[:] = self._control_share @ np.asarray(control, dtype=float)
+        if load is not None:
+            ss.PQ.Ppf.v[:] = self._p_load0 + self._load_share @ np.asarray(load, dtype=float)
+
     def advance(self, control: np.ndarray, loads: np.ndarray) -> np.ndarray:
         ss = self.andes_system
-        ss.TGOV1N.paux0.v[:] = self._control_share @ np.asarray(control, dtype=float)
+        self.apply(control=control)
         out = np.empty((len(loads), 4, self.n_areas))
         last = None
         for k, load in enumerate(loads):
             if last is None or np.any(load != last):
-                ss.PQ.Ppf.v[:] = self._p_load0 + self._load_share @ load
+                self.apply(load=load)
                 last = load
             ss.TDS.config.tf = ss.dae.t + self.dt
             if not ss.TDS.run(no_summary=True) or ss.TDS.busted:

@@ -110,6 +110,12 @@ def equivalent_system(data: NetworkData, turbine_rule: str = "mean_delay",
                          f"'mean_delay' or 'lag'. Got {turbine_rule!r} instead.")
     f0 = float(data.nominal_frequency)
     n = len(data.area_names)
+    for field in ("starting_time", "droop", "governor_time_constant", "turbine_lag"):
+        values = getattr(data, field)
+        if not np.all(np.isfinite(values)) or np.any(values <= 0):
+            k = int(np.flatnonzero(~(values > 0))[0])
+            raise ValueError(f"The '{field}' of machine {k} in the NetworkData of "
+                             f"equivalent_system must be > 0. Got {values[k]!r} instead.")
     tau = data.turbine_lag - data.turbine_lead if turbine_rule == "mean_delay" else data.turbine_lag
     if np.any(tau <= 0):
         k = int(np.flatnonzero(tau <= 0)[0])
