@@ -93,7 +93,8 @@ on the linear equivalent. One decade more rate weight (r#sub[w] = 10) makes both
 network. The chapter-3 and chapter-4 rankings of controllers therefore carry over only if the
 design is detuned for model error, which the thesis's equal-weight rule does not do. The IMC adds nothing in scenario 1 (it equals the MPC, above), so the
 chapter-4 verdict is the MPC's. On the linear equivalent, the PI's ACE does not settle within
-the run, because of the equivalent's unstable inter-area modes. The network itself is
-stable: under every controller that runs, its σ and ACE integrals are smaller than its linear
-equivalent's, although the equivalent's first frequency peaks are sometimes smaller. This is a limit of the line-only aggregation, not of the controller;
-the equivalence table measures the gap.
+the run, because of the equivalent's unstable inter-area modes. This is a limit of the
+line-only aggregation, not of the controller, and the equivalence table measures the gap: the
+equivalent gets the settled frequency and tie flows right, but not the fast swings. The network
+itself is stable. Under every controller that runs, its σ and ACE integrals are smaller than the
+linear equivalent's, although the equivalent's first frequency peaks are sometimes smaller.
