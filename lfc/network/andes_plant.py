@@ -142,6 +142,8 @@ class AndesPlant(Plant):
         gov_gen = np.array([syn.index(s) for s in ss.TGOV1N.syn.v])
         self._gov_area = self._gen_area[gov_gen]
         self._gov_gen = gov_gen
+        self._gov_sum = np.zeros((len(gov_gen), self.n_areas))   # governor -> area sums
+        self._gov_sum[np.arange(len(gov_gen)), self._gov_area] = 1.0
         missing = sorted(set(range(self.n_areas)) - set(self._gov_area))
         if missing:
             raise ValueError(f"{self.grouping.source}: area[{missing[0]}]: has no governed "
@@ -181,6 +183,7 @@ class AndesPlant(Plant):
             self._mass[k, i] = ss.GENROU.M.v[k] / ss.GENROU.M.v[k].sum()
         self._f0 = float(ss.config.freq)
         self._t = 0.0
+        self._inputs_set = False
         self._base = None
         self._base = self._raw()
 
@@ -188,22 +191,15 @@ class AndesPlant(Plant):
         """(ΔPg, ΔPm, Δf, ΔPtie) per area, (4, n_areas), relative to the base case."""
         ss = self.andes_system
         gov = ss.TGOV1N
-        valve = gov.LAG_y.v @ self._gov_to_area()
-        mech = gov.pout.v @ self._gov_to_area()
+        valve = gov.LAG_y.v @ self._gov_sum
+        mech = gov.pout.v @ self._gov_sum
         df = self._f0 * (ss.GENROU.omega.v @ self._mass - 1.0)
         line = ss.Line
         tie = (line.a1.e[self._tie_index] @ self._tie_sign_from
                + line.a2.e[self._tie_index] @ self._tie_sign_to)
         raw = np.stack([valve, mech, df, tie])
-        if self._base is not None:
-            raw = raw - self._base
-            raw[2] = df                                 # Δf is already a deviation
-        return raw
-
-    def _gov_to_area(self) -> np.ndarray:
-        out = np.zeros((len(self._gov_area), self.n_areas))
-        out[np.arange(len(self._gov_area)), self._gov_area] = 1.0
-        return out
+        # Δf is a deviation already; the others are taken from the initialised base case.
+        return raw if self._base is None else raw - self._base * [[1.0], [1.0], [0.0], [1.0]]
 
     def _network_data(self) -> NetworkData:
         ss = self.andes_system
@@ -232,7 +228,7 @@ class AndesPlant(Plant):
 
     # -- Plant interface ---------------------------------------------------------------------
     def reset(self) -> None:
-        if self._t > 0.0:
+        if self._t > 0.0 or self._inputs_set:
             self._load()
 
     def measure(self) -> Measurement:
@@ -256,6 +252,7 @@ class AndesPlant(Plant):
             share of it (``Ppf``).
         """
         ss = self.andes_system
+        self._inputs_set = True
         if control is not None:
             ss.TGOV1N.paux0.v[:] = self._control_share @ np.asarray(control, dtype=float)
         if load is not None:
