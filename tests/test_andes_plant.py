@@ -10,6 +10,8 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 import lfc
 from lfc.control import PI
@@ -149,3 +151,21 @@ def test_groupings_that_do_not_fit_the_case_are_refused(plant, tmp_path):
         with pytest.raises(GroupingFileError, match=field) as info:
             grouping.check_against(buses, lines)
         assert "\n" not in str(info.value) and str(path) in str(info.value)
+
+
+@settings(max_examples=20, deadline=None)
+@given(data=st.data())
+def test_any_bus_put_in_a_second_area_is_refused(data, tmp_path_factory):
+    grouping = load_grouping(GROUPING)
+    home = data.draw(st.sampled_from(range(grouping.n_areas)))
+    bus = data.draw(st.sampled_from(grouping.area_buses[home]))
+    other = data.draw(st.sampled_from([i for i in range(grouping.n_areas) if i != home]))
+    text = GROUPING.read_text()
+    listed = "buses = [" + ", ".join(map(str, grouping.area_buses[other])) + "]"
+    assert listed in text
+    path = tmp_path_factory.mktemp("prop") / "two_areas.toml"
+    path.write_text(text.replace(listed, listed[:-1] + f", {bus}]"))
+    first, second = sorted((home, other))
+    with pytest.raises(GroupingFileError, match=rf"area\[{second}\]\.buses: bus {bus} is also "
+                                               rf"in area\[{first}\]"):
+        load_grouping(path)
