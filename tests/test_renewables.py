@@ -7,11 +7,12 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import lfc
+from lfc.sim import renewables
 from lfc.sim.renewables import PhotovoltaicProfile, WindProfile
 
 
 def test_clear_sky_pv_is_the_analytic_ramp():
-    pv = lfc.disturbance.photovoltaic([1.0, 0.0, 0.5], seed=0, n_areas=3, cloud_rate=0.0,
+    pv = renewables.photovoltaic([1.0, 0.0, 0.5], seed=0, n_areas=3, cloud_rate=0.0,
                                       start_level=0.2, end_level=0.8, ramp_time=100.0, t0=10.0)
     t = np.array([0.0, 10.0, 60.0, 110.0, 500.0])
     level = np.array([0.2, 0.2, 0.5, 0.8, 0.8])
@@ -44,8 +45,8 @@ def test_pv_output_stays_between_zero_and_clear_sky(seed, depth):
 
 
 @pytest.mark.parametrize("make", [
-    lambda: lfc.disturbance.photovoltaic([1.0, 0.3], seed=5, n_areas=2),
-    lambda: lfc.disturbance.wind([0.4, 1.0], seed=5, n_areas=2),
+    lambda: renewables.photovoltaic([1.0, 0.3], seed=5, n_areas=2),
+    lambda: renewables.wind([0.4, 1.0], seed=5, n_areas=2),
 ])
 def test_profiles_do_not_depend_on_the_time_grid(make):
     fine, coarse = np.arange(0, 400, 0.01), np.arange(0, 400, 0.5)
@@ -82,16 +83,16 @@ def test_power_curve_limits():
 
 
 def test_profiles_compose_seeded_and_reproducible():
-    d = (lfc.disturbance.photovoltaic([1, 0, 0], seed=1, n_areas=3)
-         + lfc.disturbance.wind([0, 1, 0], seed=2, n_areas=3) + lfc.disturbance.step([0.1] * 3))
+    d = (renewables.photovoltaic([1, 0, 0], seed=1, n_areas=3)
+         + renewables.wind([0, 1, 0], seed=2, n_areas=3) + lfc.disturbance.step([0.1] * 3))
     t = np.arange(0, 120, 0.1)
-    again = (lfc.disturbance.photovoltaic([1, 0, 0], seed=1, n_areas=3)
-             + lfc.disturbance.wind([0, 1, 0], seed=2, n_areas=3)
+    again = (renewables.photovoltaic([1, 0, 0], seed=1, n_areas=3)
+             + renewables.wind([0, 1, 0], seed=2, n_areas=3)
              + lfc.disturbance.step([0.1] * 3))
     np.testing.assert_array_equal(d.sample(t), again.sample(t))
     assert d.seeds == [1, 2]
-    other = lfc.disturbance.wind([0, 1, 0], seed=3, n_areas=3)
-    assert not np.array_equal(other.sample(t), lfc.disturbance.wind([0, 1, 0], seed=2,
+    other = renewables.wind([0, 1, 0], seed=3, n_areas=3)
+    assert not np.array_equal(other.sample(t), renewables.wind([0, 1, 0], seed=2,
                                                                     n_areas=3).sample(t))
     assert "PV" in d.describe() and "wind" in d.describe()
     three_area = lfc.load_system("data/systems/three_area.toml")

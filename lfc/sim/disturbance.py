@@ -219,5 +219,3 @@ def noise(max_amplitude, seed: int, n_areas: int, hold_time: float = 0.1, t0: fl
           distribution: str = "uniform") -> Noise:
     """Seeded bounded load noise; see :class:`Noise` for the exact distribution."""
     return Noise(max_amplitude, seed, n_areas, hold_time, t0, distribution)
-
-from .renewables import PhotovoltaicProfile, WindProfile, photovoltaic, wind  # noqa: E402,F401

@@ -5,7 +5,9 @@ change of the opposite sign, so each profile returns ΔPL_i(t) = −(P_i(t) − 
 unscheduled part of the plant's output, relative to its value at the start ``t0`` [pu].
 Both profiles are seeded and, like :class:`~lfc.sim.disturbance.Noise`, reproducible for any
 time grid: their random parts live on a fixed internal grid of ``hold_time`` seconds and
-depend only on the seed and the grid index. They compose with ``+``.
+depend only on the seed and the grid index. They subclass
+:class:`~lfc.sim.disturbance.Disturbance` and compose with ``+`` with every other disturbance.
+(They live here, not in :mod:`lfc.sim.disturbance`, so that the import graph stays acyclic.)
 """
 
 from __future__ import annotations

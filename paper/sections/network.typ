@@ -68,8 +68,8 @@ equivalent.
 #figure(image("../generated/network/figures/network_step.png", width: 90%),
   caption: [0.5 pu step in every area, first area: network (solid) and linear equivalent (dashed).])
 
-*Renewables.* `lfc.disturbance.photovoltaic` is a clear-sky ramp with Poisson cloud shadows that
-have linear edges (after Lave & Kleissl 2010 and Marcos et al. 2011). `lfc.disturbance.wind` is
+*Renewables.* `lfc.sim.renewables.photovoltaic` is a clear-sky ramp with Poisson cloud shadows that
+have linear edges (after Lave & Kleissl 2010 and Marcos et al. 2011). `lfc.sim.renewables.wind` is
 an Ornstein–Uhlenbeck turbulence with the integral time scale of the IEC 61400-1 Kaimal spectrum,
 passed through a cubic power curve. Both are seeded, and both enter as negative load. They drive
 the PI loop on the linear equivalent and on the network; this is the linear-model case with
