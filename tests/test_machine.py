@@ -323,12 +323,13 @@ def test_load_typical_machine():
 def test_load_machine_rejects_bad_file(tmp_path):
     bad = tmp_path / "bad.toml"
     bad.write_text("[machine]\nterminal_voltage = 1.0\n")
-    with pytest.raises(ValueError, match="lacks the keys"):
+    with pytest.raises(ValueError, match=r"bad\.toml: machine\.synchronous_reactance: missing field"):
         load_machine(bad)
     text = TYPICAL.read_text().replace("synchronous_reactance = 1.6", "synchronous_reactance = -1.6")
     neg = tmp_path / "neg.toml"
     neg.write_text(text)
-    with pytest.raises(ValueError, match="'synchronous_reactance'"):
+    with pytest.raises(ValueError, match=r"neg\.toml: machine\.synchronous_reactance: must be "
+                                         r">= 0\.0001, got -1\.6$"):
         load_machine(neg)
 
 

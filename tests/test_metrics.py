@@ -67,7 +67,7 @@ def test_sigma_and_cp():
     assert metrics.standard_deviation(y) == pytest.approx(0.1, rel=0.01)
     assert metrics.standard_deviation(np.array([1.0, 3.0])) == pytest.approx(np.sqrt(2))
     assert metrics.process_capability(np.array([1.0, 3.0]), 0.5, -0.5) == pytest.approx(1 / (6 * np.sqrt(2)))
-    with pytest.raises(ValueError, match="USL"):
+    with pytest.raises(ValueError, match="'usl' parameter of process_capability must be > lsl"):
         metrics.process_capability(y, -1, 1)
 
 

@@ -227,9 +227,12 @@ def test_validation(three_area, kwargs, error, message):
 
 
 @pytest.mark.parametrize("kwargs, message", [
-    (dict(du_min=0.1, du_max=-0.1), "'du_min' parameter of Constraints must be <= 'du_max'"),
+    (dict(du_min=0.1, du_max=-0.1), r"'du_min' parameter of Constraints must be a float <= 0 "
+                                    r"or None\. Got 0\.1 instead\."),
     (dict(u_min=1.0, u_max=0.5), "'u_min'"),
-    (dict(y_min=0.2, y_max=0.1), "'y_min'"),
+    (dict(y_min=0.2, y_max=0.1), "'y_min' parameter of Constraints must be <= 'y_max' = 0.1"),
+    (dict(input_horizon=10**6), r"'input_horizon' parameter of Constraints must be an int in "
+                                r"\[1, 1000\]"),
     (dict(du_min=0.1), "'du_min'"),
     (dict(u_max=-0.1), "'u_max'"),
     (dict(slack_weight=0.0), "'slack_weight'"),

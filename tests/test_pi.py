@@ -65,9 +65,11 @@ def test_closed_loop_matches_continuous_pi_in_python_control(three_area):
 
 
 @pytest.mark.parametrize("kwargs, error, message", [
-    (dict(integral_gain=(-0.3, -0.2)), ValueError, "'integral_gain' parameter of PI must have 3"),
+    (dict(integral_gain=(-0.3, -0.2)), ValueError, r"'integral_gain' parameter of PI must be a finite float or a finite real array of shape \(3,\)"),
     (dict(integral_gain=(np.nan, 0, 0)), ValueError, "'integral_gain'"),
     (dict(integral_gain="fast"), TypeError, "'integral_gain'"),
+    (dict(integral_gain="-0.3"), TypeError, "'integral_gain'"),          # strings are refused
+    (dict(proportional_gain=["1", "2", "3"]), TypeError, "'proportional_gain'"),
     (dict(proportional_gain=[1, 2, 3, 4]), ValueError, "'proportional_gain'"),
     (dict(sample_time=0.0), ValueError, "'sample_time'"),
     (dict(sample_time=-0.01), ValueError, "'sample_time'"),

@@ -129,19 +129,19 @@ BASE = THREE_AREA.read_text()
 
 
 @pytest.mark.parametrize("old,new,message", [
-    ("droop = 3.00", "droop = -3.00", r"area\[0\]\.droop: .*> 0"),
+    ("droop = 3.00", "droop = -3.00", r"area\[0\]\.droop: must be >= 0.0001, got -3.0$"),
     ("droop = 3.00", "droop = 0.0", r"area\[0\]\.droop"),
     ("inertia_2h = 0.1667", "inertia_2h = 0", r"area\[0\]\.inertia_2h"),
     ("governor_time_constant = 0.08", "governor_time_constant = -0.08", r"governor_time_constant"),
     ("turbine_time_constant = 0.40", "turbine_time_constant = nan", r"turbine_time_constant.*finite"),
     ("turbine_time_constant = 0.40", "turbine_time_constant = inf", r"turbine_time_constant.*finite"),
     ("damping = 0.015\ninertia_2h = 0.1667", "inertia_2h = 0.1667", r"area\[0\]\.damping: missing"),
-    ("bias = 0.3483", "bias = 0.3483\ncolour = 1", r"area\[0\]: unknown key 'colour'"),
+    ("bias = 0.3483", "bias = 0.3483\ncolour = 1", r"area\[0\]\.colour: unknown field"),
     ("[0.00, 0.20, 0.25],", "[0.00, 0.20, 0.26],", r"symmetric"),
-    ("[0.00, 0.20, 0.25],", "[0.00, -0.20, 0.25],", r"must be >= 0"),
+    ("[0.00, 0.20, 0.25],", "[0.00, -0.20, 0.25],", r"tie_lines\.coefficients\[0\]\[1\]: must be >= 0"),
     ("[0.00, 0.20, 0.25],", "[0.10, 0.20, 0.25],", r"tied to itself"),
     ("[0.25, 0.12, 0.00],\n", "", r"square 3x3"),
-    ('name = "three_area"', 'name = "three_area"\nfoo = 2', r"unknown key 'foo'"),
+    ('name = "three_area"', 'name = "three_area"\nfoo = 2', r": foo: unknown field"),
     ('ace_bias = "published"', 'ace_bias = "both"', r"ace_bias"),
 ])
 def test_validation_errors_name_file_and_field(tmp_path, old, new, message):
@@ -174,6 +174,7 @@ def test_with_areas_changes_plant_only(three_area):
 
 
 def test_area_validated_on_creation():
-    with pytest.raises(SystemFileError, match=r"Area\.droop: .*> 0"):
+    with pytest.raises(ValueError, match=r"The 'droop' parameter of Area must be a float in "
+                                         r"\[0.0001, 10000\]\. Got 0.0 instead\."):
         lfc.Area(damping=0.01, inertia_2h=0.2, droop=0.0, governor_time_constant=0.1,
                  turbine_time_constant=0.3)

@@ -11,23 +11,18 @@ from __future__ import annotations
 import numpy as np
 import scipy.linalg
 
+from .._validation import Array, require, validate_parameters
+
 __all__ = ["controllability_rank", "uncontrollable_modes"]
 
 
 def _check_matrices(A, B, owner):
-    A = np.atleast_2d(np.asarray(A, dtype=float))
-    B = np.asarray(B, dtype=float)
-    if B.ndim == 1:
-        B = B[:, None]
-    if A.ndim != 2 or A.shape[0] != A.shape[1]:
-        raise ValueError(f"The 'A' parameter of {owner} must be a square matrix. "
-                         f"Got shape {A.shape} instead.")
-    if B.ndim != 2 or B.shape[0] != A.shape[0]:
-        raise ValueError(f"The 'B' parameter of {owner} must have {A.shape[0]} rows. "
-                         f"Got shape {B.shape} instead.")
-    if not (np.all(np.isfinite(A)) and np.all(np.isfinite(B))):
-        raise ValueError(f"The 'A' and 'B' parameters of {owner} must be finite.")
-    return A, B
+    A = validate_parameters({"A": [Array((None, None), scalar=True)]}, {"A": A}, owner)["A"]
+    require(A.shape[0] == A.shape[1] and A.size > 0, "A", owner, "a square matrix", A)
+    n = A.shape[0]
+    B = validate_parameters({"B": [Array((n,)), Array((n, None))]}, {"B": B}, owner,
+                            dims={"n": n})["B"]
+    return A, (B[:, None] if B.ndim == 1 else B)
 
 
 def controllability_rank(A, B, rtol: float = 1e-9) -> int:

@@ -41,7 +41,9 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.integrate import trapezoid
 
-from .._validation import check_in_range, check_real
+from numbers import Integral, Real
+
+from .._validation import Array, Interval, require, validate_parameters
 
 __all__ = [
     "Peaks", "peaks", "peak_overshoot_ratio", "decay_ratio", "peak_deviation",
@@ -50,22 +52,47 @@ __all__ = [
 ]
 
 
-def _columns(y):
-    y = np.asarray(y, dtype=float)
-    if y.ndim == 1:
-        return y[:, None], True
-    if y.ndim == 2:
-        return y, False
-    raise ValueError(f"signal must be 1-D or 2-D (n_steps, n_areas); got shape {y.shape}")
+_REAL = Interval(Real, None, None, closed="neither")
+
+#: The constraints of every metric's arguments (one table for the module).
+_parameter_constraints = {
+    "t": [Array((None,))],
+    "y": [Array((None,)), Array((None, None))],
+    "e": [Array((None,)), Array((None, None))],
+    "reference": [_REAL],
+    "min_fraction": [Interval(Real, 0, 1, closed="left")],
+    "setpoint": [_REAL],
+    "final": [_REAL, None],
+    "low": [Interval(Real, 0, 1, closed="left")],
+    "high": [Interval(Real, 0, 1, closed="right")],
+    "band": [Interval(Real, 0, 1, closed="neither")],
+    "ddof": [Interval(Integral, 0, None, closed="left")],
+    "usl": [_REAL],
+    "lsl": [_REAL],
+    "t0": [_REAL, None],
+}
 
 
-def _per_column(func, t, y, **kwargs):
-    t = np.asarray(t, dtype=float).reshape(-1)
-    cols, flat = _columns(y)
-    if cols.shape[0] != len(t):
-        raise ValueError(f"t has {len(t)} samples but the signal has {cols.shape[0]}")
-    if not np.all(np.isfinite(cols)):
-        raise ValueError("signal contains NaN or inf")
+def _check(owner, **params):
+    return validate_parameters(_parameter_constraints, params, owner)
+
+
+def _columns(y, owner="metrics", name="y"):
+    y = _check(owner, **{name: y})[name]
+    return (y[:, None], True) if y.ndim == 1 else (y, False)
+
+
+def _signal(t, y, owner, name="y"):
+    """Validated (t, columns, flat): finite, t 1-D with one sample per row of y."""
+    t = _check(owner, t=t)["t"]
+    cols, flat = _columns(y, owner, name)
+    require(cols.shape[0] == len(t) and len(t) >= 1, name, owner,
+            f"an array with one row per sample of t ({len(t)} samples)", cols)
+    return t, cols, flat
+
+
+def _per_column(func, t, y, owner="metrics", **kwargs):
+    t, cols, flat = _signal(t, y, owner)
     out = [func(t, cols[:, j], **kwargs) for j in range(cols.shape[1])]
     return out[0] if flat else out
 
@@ -125,23 +152,28 @@ def peaks(t, y, reference: float = 0.0, min_fraction: float = 1e-3):
 
     Returns a :class:`Peaks` (or a list of them, one per column).
     """
-    check_in_range(min_fraction, "min_fraction", 0.0, 1.0, "peaks", closed="left")
-    check_real(reference, "reference", "peaks")
-    return _per_column(_peaks_1d, t, y, reference=reference, min_fraction=min_fraction)
+    v = _check("peaks", reference=reference, min_fraction=min_fraction)
+    return _per_column(_peaks_1d, t, y, "peaks", **v)
 
 
 def peak_overshoot_ratio(first_peak, setpoint):
     """POR = 1 + first_peak / setpoint, eq. (3.31) in the thesis's worked form."""
-    setpoint = float(setpoint)
-    if setpoint == 0:
-        raise ValueError("The 'setpoint' parameter of peak_overshoot_ratio must be non-zero.")
-    return 1.0 + np.asarray(first_peak, dtype=float) / setpoint
+    setpoint = _check("peak_overshoot_ratio", setpoint=setpoint)["setpoint"]
+    require(setpoint != 0, "setpoint", "peak_overshoot_ratio", "non-zero", setpoint)
+    first_peak = validate_parameters({"first_peak": [Array(scalar=True)]},
+                                     {"first_peak": first_peak},
+                                     "peak_overshoot_ratio")["first_peak"]
+    out = 1.0 + first_peak / setpoint
+    return float(out) if out.ndim == 0 else out
 
 
 def decay_ratio(first_peak, second_peak):
     """DR = second_peak / first_peak, eq. (3.32); 0 where the first peak is 0."""
-    first = np.asarray(first_peak, dtype=float)
-    second = np.asarray(second_peak, dtype=float)
+    peaks_ = {"first_peak": [Array(scalar=True, element=Interval(Real, 0, None, closed="left"))],
+              "second_peak": [Array(scalar=True, element=Interval(Real, 0, None, closed="left"))]}
+    v = validate_parameters(peaks_, {"first_peak": first_peak, "second_peak": second_peak},
+                            "decay_ratio")
+    first, second = v["first_peak"], v["second_peak"]
     with np.errstate(divide="ignore", invalid="ignore"):
         out = np.where(first > 0, second / np.where(first > 0, first, 1.0), 0.0)
     return float(out) if out.ndim == 0 else out
@@ -149,7 +181,9 @@ def decay_ratio(first_peak, second_peak):
 
 def peak_deviation(t, y, reference: float = 0.0):
     """max |y − reference| per column."""
-    return _per_column(lambda t, y: float(np.max(np.abs(y - reference))), t, y)
+    reference = _check("peak_deviation", reference=reference)["reference"]
+    return _per_column(lambda t, y: float(np.max(np.abs(y - reference))), t, y,
+                       "peak_deviation")
 
 
 def _crossing_time(t, y, level, rising):
@@ -176,22 +210,22 @@ def _rise_1d(t, y, final=None, low=0.1, high=0.9):
     rising = span > 0
     t_low = _crossing_time(t, y, y0 + low * span, rising)
     t_high = _crossing_time(t, y, y0 + high * span, rising)
-    if np.isnan(t_low) or np.isnan(t_high):
-        raise ValueError("signal never reaches the rise-time levels; is it a step response?")
+    require(not (np.isnan(t_low) or np.isnan(t_high)), "y", "rise_time",
+            "a step response that reaches the rise-time levels", y)
     return t_high - t_low
 
 
 def rise_time(t, y, final=None, low: float = 0.1, high: float = 0.9):
     """Time from ``low`` to ``high`` fraction of the change y0 → y_final (stepinfo)."""
-    if not 0.0 <= low < high <= 1.0:
-        raise ValueError(f"The 'low' and 'high' parameters of rise_time must satisfy "
-                         f"0 <= low < high <= 1. Got {low!r}, {high!r} instead.")
-    return _per_column(_rise_1d, t, y, final=final, low=low, high=high)
+    v = _check("rise_time", final=final, low=low, high=high)
+    require(v["low"] < v["high"], "low", "rise_time", f"< high = {v['high']!r}", low)
+    return _per_column(_rise_1d, t, y, "rise_time", **v)
 
 
 def peak_time(t, y):
     """Time (from t[0]) of the largest |y − y[0]|."""
-    return _per_column(lambda t, y: float(t[np.argmax(np.abs(y - y[0]))] - t[0]), t, y)
+    return _per_column(lambda t, y: float(t[np.argmax(np.abs(y - y[0]))] - t[0]), t, y,
+                       "peak_time")
 
 
 def _settling_1d(t, y, final=None, band=0.02):
@@ -212,8 +246,8 @@ def settling_time(t, y, final=None, band: float = 0.02):
     When y_final = y0 (a regulation response returning to zero) the band is relative to
     the largest deviation instead. ``inf`` if the signal is still outside at the end.
     """
-    check_in_range(band, "band", 0.0, 1.0, "settling_time", closed="neither")
-    return _per_column(_settling_1d, t, y, final=final, band=band)
+    v = _check("settling_time", final=final, band=band)
+    return _per_column(_settling_1d, t, y, "settling_time", **v)
 
 
 def _overshoot_1d(t, y, final=None):
@@ -227,7 +261,8 @@ def _overshoot_1d(t, y, final=None):
 
 def overshoot(t, y, final=None):
     """Percentage overshoot beyond the final value of a step response (stepinfo)."""
-    return _per_column(_overshoot_1d, t, y, final=final)
+    v = _check("overshoot", final=final)
+    return _per_column(_overshoot_1d, t, y, "overshoot", **v)
 
 
 def step_info(t, y, final=None, band: float = 0.02):
@@ -238,44 +273,38 @@ def step_info(t, y, final=None, band: float = 0.02):
         "peak_time": peak_time(t, y),
         "settling_time": settling_time(t, y, final, band),
         "overshoot": overshoot(t, y, final),
-        "peak": _per_column(lambda t, y: float(np.max(np.abs(y - y[0]))), t, y),
+        "peak": _per_column(lambda t, y: float(np.max(np.abs(y - y[0]))), t, y, "step_info"),
     }
 
 
 def standard_deviation(y, ddof: int = 1):
     """Sample standard deviation per column (ddof = 1 as MATLAB ``std``)."""
-    cols, flat = _columns(y)
-    if not np.all(np.isfinite(cols)):
-        raise ValueError("signal contains NaN or inf")
-    if cols.shape[0] <= ddof:
-        raise ValueError(f"need more than {ddof} samples for a standard deviation")
+    ddof = _check("standard_deviation", ddof=ddof)["ddof"]
+    cols, flat = _columns(y, "standard_deviation")
+    require(cols.shape[0] > ddof, "y", "standard_deviation",
+            f"a signal of more than ddof = {ddof} samples", cols)
     out = np.std(cols, axis=0, ddof=ddof)
     return float(out[0]) if flat else out
 
 
 def process_capability(y, usl: float, lsl: float, ddof: int = 1):
     """Process capability Cp = (USL − LSL) / (6 σ), Table 3.3."""
-    if not usl > lsl:
-        raise ValueError(f"USL must exceed LSL; got USL = {usl}, LSL = {lsl}")
+    v = _check("process_capability", usl=usl, lsl=lsl)
+    usl, lsl = v["usl"], v["lsl"]
+    require(usl > lsl, "usl", "process_capability", f"> lsl = {lsl!r}", usl)
     sigma = np.asarray(standard_deviation(y, ddof))
-    if np.any(sigma == 0):
-        raise ValueError("σ = 0: Cp is unbounded for a constant signal")
+    require(not np.any(sigma == 0), "y", "process_capability",
+            "a signal that is not constant (σ = 0 makes Cp unbounded)", y)
     out = (usl - lsl) / (6.0 * sigma)
     return float(out) if out.ndim == 0 else out
 
 
 def _integral(kind):
     def func(t, e, t0=None):
-        t = np.asarray(t, dtype=float).reshape(-1)
-        cols, flat = _columns(e)
-        if cols.shape[0] != len(t):
-            raise ValueError(f"t has {len(t)} samples but the signal has {cols.shape[0]}")
-        if not (np.all(np.isfinite(cols)) and np.all(np.isfinite(t))):
-            raise ValueError("signal contains NaN or inf")
-        start = t[0] if t0 is None else check_real(t0, "t0", kind)
-        if start > t[0]:
-            raise ValueError(f"The 't0' parameter of {kind} must not be after the first "
-                             f"sample t[0] = {t[0]:g}. Got {start!r} instead.")
+        t, cols, flat = _signal(t, e, kind, "e")
+        t0 = _check(kind, t0=t0)["t0"]
+        start = t[0] if t0 is None else t0
+        require(start <= t[0], "t0", kind, f"<= the first sample t[0] = {t[0]:g}", t0)
         if kind == "iae":
             f = np.abs(cols)
         elif kind == "ise":

@@ -12,13 +12,26 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+from numbers import Integral, Real
+
 import numpy as np
 from scipy import stats
+
+from .._validation import Array, Interval, Options, require, validate_parameters
 
 __all__ = ["Interval", "mean_interval", "paired_difference", "verdict", "claimed_direction",
            "VERDICTS"]
 
 VERDICTS = ("confirmed", "not confirmed", "not testable")
+
+_parameter_constraints = {
+    "values": [Array((None,), scalar=True)],
+    "a": [Array((None,), scalar=True)],
+    "b": [Array((None,), scalar=True)],
+    "level": [Interval(Real, 0, 1, closed="neither")],
+    "claimed_sign": [Options(Integral, {-1, 1})],
+    "tolerance": [Interval(Real, 0, None, closed="left")],
+}
 
 
 @dataclass(frozen=True)
@@ -49,13 +62,11 @@ def mean_interval(values, level: float = 0.95) -> Interval:
 
     For one value the interval is degenerate (a deterministic case). NaN is refused.
     """
-    x = np.asarray(values, dtype=float).reshape(-1)
-    if len(x) == 0:
-        raise ValueError("mean_interval needs at least one value")
-    if not np.all(np.isfinite(x)):
-        raise ValueError("mean_interval got NaN or inf")
-    if not 0 < level < 1:
-        raise ValueError(f"The 'level' parameter must be in (0, 1). Got {level!r} instead.")
+    v = validate_parameters(_parameter_constraints, {"values": np.ravel(values)
+                                                     if isinstance(values, np.ndarray) else values,
+                                                     "level": level}, "mean_interval")
+    x, level = v["values"], v["level"]
+    require(len(x) >= 1, "values", "mean_interval", "at least one value", values)
     mean = float(x.mean())
     if len(x) == 1:
         return Interval(mean, mean, mean, 1, level)
@@ -66,11 +77,10 @@ def mean_interval(values, level: float = 0.95) -> Interval:
 
 def paired_difference(a, b, level: float = 0.95) -> Interval:
     """Interval of the mean of ``a − b`` over paired samples (same seeds)."""
-    a = np.asarray(a, dtype=float).reshape(-1)
-    b = np.asarray(b, dtype=float).reshape(-1)
-    if a.shape != b.shape:
-        raise ValueError(f"paired samples differ in length: {len(a)} vs {len(b)}")
-    return mean_interval(a - b, level)
+    v = validate_parameters(_parameter_constraints, {"a": a, "b": b}, "paired_difference")
+    require(v["a"].shape == v["b"].shape, "b", "paired_difference",
+            f"paired with a (the same length, {len(v['a'])} values)", f"{len(v['b'])} values")
+    return mean_interval(v["a"] - v["b"], level)
 
 
 def claimed_direction(published_baseline: float, published_candidate: float,
@@ -94,8 +104,8 @@ def verdict(difference: Interval | None, claimed_sign: int, tolerance: float = 1
     """
     if difference is None:
         return "not testable"
-    if claimed_sign not in (-1, 1):
-        raise ValueError("claimed_sign must be -1 or +1")
+    validate_parameters(_parameter_constraints,
+                        {"claimed_sign": claimed_sign, "tolerance": tolerance}, "verdict")
     if claimed_sign < 0:
         return "confirmed" if difference.high < -tolerance else "not confirmed"
     return "confirmed" if difference.low > tolerance else "not confirmed"

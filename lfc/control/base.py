@@ -14,8 +14,11 @@ has shape ``(n_steps, n_areas)``.
 from __future__ import annotations
 
 import time
+from numbers import Integral, Real
+
 import numpy as np
 
+from .._validation import Interval, validate_parameters
 from ..sim.plant import Measurement
 
 __all__ = ["Measurement", "Controller"]
@@ -41,24 +44,18 @@ class Controller:
         Wall-clock seconds spent in each call of :meth:`step` since the last reset.
     """
 
+    #: Constraints of the parameters every controller has (subclasses extend the table).
+    _parameter_constraints = {
+        "n_areas": [Interval(Integral, 1, None, closed="left")],
+        "sample_time": [Interval(Real, 0, 1e4, closed="right")],     # Ts [s], (0, 1e4]
+    }
+
     def __init__(self, n_areas: int, sample_time: float):
-        if not (isinstance(n_areas, (int, np.integer)) and n_areas >= 1):
-            raise ValueError(
-                f"The 'n_areas' parameter of {type(self).__name__} must be an integer "
-                f">= 1. Got {n_areas!r} instead."
-            )
-        if isinstance(sample_time, bool) or not isinstance(sample_time, (int, float, np.number)):
-            raise TypeError(
-                f"The 'sample_time' parameter of {type(self).__name__} must be a positive "
-                f"finite number of seconds. Got {sample_time!r} instead."
-            )
-        if not (np.isfinite(sample_time) and sample_time > 0):
-            raise ValueError(
-                f"The 'sample_time' parameter of {type(self).__name__} must be a positive "
-                f"finite number of seconds. Got {sample_time!r} instead."
-            )
-        self.n_areas = int(n_areas)
-        self.sample_time = float(sample_time)
+        v = validate_parameters(Controller._parameter_constraints,
+                                {"n_areas": n_areas, "sample_time": sample_time},
+                                type(self).__name__)
+        self.n_areas = v["n_areas"]
+        self.sample_time = v["sample_time"]
         self.compute_times_: list[float] = []
 
     # -- to be provided by subclasses ----------------------------------------------------
@@ -95,7 +92,7 @@ class Controller:
         self.compute_times_.append(time.perf_counter() - start)
         if u.shape != (self.n_areas,):
             u = u.reshape(-1)
-            if u.shape != (self.n_areas,):
+            if u.shape != (self.n_areas,):      # a bug of the controller, not a bad input
                 raise RuntimeError(
                     f"{self.describe()} returned a control of shape {u.shape}; "
                     f"expected ({self.n_areas},)"

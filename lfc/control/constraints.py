@@ -11,9 +11,23 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from .._validation import check_int, check_positive, check_real
+from numbers import Integral, Real
 
-__all__ = ["Constraints"]
+from .._validation import Interval, require, validate_parameters
+
+__all__ = ["Constraints", "MAX_HORIZON"]
+
+#: Upper bound of every horizon of a predictive controller [samples]: prediction and control
+#: horizons, Laguerre N and the constraint horizons. Principle: 1000 samples is 100 s at the
+#: thesis's Ts = 0.1 s, far beyond any LFC settling time, and keeps the largest design
+#: matrices (Np·p × Nc·m, and the Hildreth dual of the output bounds) below ~0.3 GB;
+#: a larger horizon is refused before anything is allocated.
+MAX_HORIZON = 1000
+
+_NON_POSITIVE = Interval(Real, None, 0, closed="right")
+_NON_NEGATIVE = Interval(Real, 0, None, closed="left")
+_FINITE = Interval(Real, None, None, closed="neither")
+_HORIZON = Interval(Integral, 1, MAX_HORIZON, closed="both")
 
 
 @dataclass(frozen=True)
@@ -60,34 +74,24 @@ class Constraints:
     input_horizon: int = 1
     output_horizon: int | None = None
 
+    _parameter_constraints = {
+        "du_min": [_NON_POSITIVE, None], "du_max": [_NON_NEGATIVE, None],
+        "u_min": [_NON_POSITIVE, None], "u_max": [_NON_NEGATIVE, None],
+        "y_min": [_FINITE, None], "y_max": [_FINITE, None],
+        "slack_weight": [Interval(Real, 0, 1e12, closed="right")],
+        "input_horizon": [_HORIZON],
+        "output_horizon": [_HORIZON, None],
+    }
+
     def __post_init__(self):
-        for name in ("du_min", "du_max", "u_min", "u_max", "y_min", "y_max"):
-            value = getattr(self, name)
-            if value is not None:
-                object.__setattr__(self, name, check_real(value, name, "Constraints"))
-        for low, high in (("du_min", "du_max"), ("u_min", "u_max"), ("y_min", "y_max")):
-            lo, hi = getattr(self, low), getattr(self, high)
-            if lo is not None and hi is not None and lo > hi:
-                raise ValueError(f"The '{low}' parameter of Constraints must be <= '{high}'. "
-                                 f"Got {low} = {lo!r} > {high} = {hi!r} instead.")
-        for name in ("du_min", "u_min"):
-            v = getattr(self, name)
-            if v is not None and v > 0:
-                raise ValueError(f"The '{name}' parameter of Constraints must be <= 0 so that "
-                                 f"no change is feasible. Got {v!r} instead.")
-        for name in ("du_max", "u_max"):
-            v = getattr(self, name)
-            if v is not None and v < 0:
-                raise ValueError(f"The '{name}' parameter of Constraints must be >= 0 so that "
-                                 f"no change is feasible. Got {v!r} instead.")
-        object.__setattr__(self, "slack_weight",
-                           check_positive(self.slack_weight, "slack_weight", "Constraints"))
-        object.__setattr__(self, "input_horizon",
-                           check_int(self.input_horizon, "input_horizon", 1, "Constraints"))
-        if self.output_horizon is not None:
-            object.__setattr__(self, "output_horizon",
-                               check_int(self.output_horizon, "output_horizon", 1,
-                                         "Constraints"))
+        values = validate_parameters(self._parameter_constraints,
+                                     {f: getattr(self, f) for f in self._parameter_constraints},
+                                     "Constraints")
+        for name, value in values.items():
+            object.__setattr__(self, name, value)
+        lo, hi = self.y_min, self.y_max
+        require(lo is None or hi is None or lo <= hi, "y_min", "Constraints",
+                f"<= 'y_max' = {hi!r}", lo)
 
     @property
     def has_input_bounds(self) -> bool:

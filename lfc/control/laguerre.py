@@ -23,23 +23,28 @@ are unit pulses and Laguerre MPC reduces to classical MPC with Nc = N.
 
 from __future__ import annotations
 
+from numbers import Integral, Real
+
 import numpy as np
 
-from .._validation import check_int
-from .constraints import Constraints
+from .._validation import Interval, require, validate_parameters
+from .constraints import MAX_HORIZON, Constraints
 from .mpc import _Design, _PredictiveController
 
 __all__ = ["laguerre_network", "laguerre_sequence", "laguerre_prediction", "LaguerreMPC"]
 
 
+#: Constraints of the Laguerre network: pole a in [0, 1), 1 <= N <= MAX_HORIZON functions.
+_NETWORK_CONSTRAINTS = {
+    "a": [Interval(Real, 0, 1, closed="left")],
+    "N": [Interval(Integral, 1, MAX_HORIZON, closed="both")],
+    "n_steps": [Interval(Integral, 1, MAX_HORIZON, closed="both")],
+}
+
+
 def _check_a_N(a, N, owner):
-    if isinstance(a, bool) or not isinstance(a, (int, float, np.number)):
-        raise TypeError(f"The 'a' parameter of {owner} must be a float in [0, 1). "
-                        f"Got {a!r} instead.")
-    if not (np.isfinite(a) and 0.0 <= a < 1.0):
-        raise ValueError(f"The 'a' parameter of {owner} must be a float in [0, 1). "
-                         f"Got {a!r} instead.")
-    return float(a), check_int(N, "N", 1, owner)
+    v = validate_parameters(_NETWORK_CONSTRAINTS, {"a": a, "N": N}, owner)
+    return v["a"], v["N"]
 
 
 def laguerre_network(a: float, N: int):
@@ -49,7 +54,7 @@ def laguerre_network(a: float, N: int):
     ----------
     a : float in [0, 1)
         Pole (time-scaling factor) of the network.
-    N : int >= 1
+    N : int in [1, 1000]
         Number of Laguerre functions.
 
     Returns
@@ -79,7 +84,8 @@ def laguerre_sequence(a: float, N: int, n_steps: int) -> np.ndarray:
         Row k is L(k)ᵀ; column i−1 is the impulse response of Γ_i(z) (4.12).
     """
     A_l, L = laguerre_network(a, N)
-    n_steps = check_int(n_steps, "n_steps", 1, "laguerre_sequence")
+    n_steps = validate_parameters(_NETWORK_CONSTRAINTS, {"n_steps": n_steps},
+                                  "laguerre_sequence")["n_steps"]
     out = np.empty((n_steps, len(L)))
     for k in range(n_steps):
         out[k] = L
@@ -153,16 +159,16 @@ class LaguerreMPC(_PredictiveController):
         As for :class:`~lfc.control.mpc.MPC`.
     a : float in [0, 1), default 0.3
         Laguerre pole (Sec. 3.5b: 0.3; Sec. 4.5.2 ELM case: 0.1).
-    N : int >= 1, default 4
+    N : int in [1, 1000], default 4
         Number of Laguerre functions per input (Sec. 3.5b and 4.5.2: 4).
     prediction_horizon : int
-        Np [samples], >= N.
+        Np [samples], in [N, 1000] (:data:`~lfc.control.constraints.MAX_HORIZON`).
     output_weight : float
-        q >= 0.
+        q: 0 or in [1e-6, 1e6].
     rate_weight : float
-        r_w > 0, R_L = r_w I.
+        r_w in [1e-6, 1e6], R_L = r_w I.
     sample_time : float
-        Ts [s].
+        Ts [s], in (0, 1e4].
     constraints : Constraints or None
     decentralised : bool, default True
     augmentation : {"velocity", "input"}, default "velocity"
@@ -170,21 +176,21 @@ class LaguerreMPC(_PredictiveController):
 
     _owner = "LaguerreMPC"
 
+    _parameter_constraints = {**_PredictiveController._parameter_constraints,
+                              "a": _NETWORK_CONSTRAINTS["a"], "N": _NETWORK_CONSTRAINTS["N"]}
+
     def __init__(self, system, *, a: float = 0.3, N: int = 4, prediction_horizon: int,
                  output_weight: float = 1.0, rate_weight: float = 1.0, sample_time: float,
                  constraints: Constraints | None = None, decentralised: bool = True,
                  augmentation: str = "velocity"):
-        self.a, self.N = a, N
         super().__init__(system, sample_time=sample_time, prediction_horizon=prediction_horizon,
                          output_weight=output_weight, rate_weight=rate_weight,
                          constraints=constraints, decentralised=decentralised,
-                         augmentation=augmentation)
+                         augmentation=augmentation, a=a, N=N)
 
     def _validate_specific(self):
-        self.a, self.N = _check_a_N(self.a, self.N, "LaguerreMPC")
-        if self.prediction_horizon < self.N:
-            raise ValueError(f"The 'prediction_horizon' parameter of LaguerreMPC must be >= "
-                             f"N = {self.N}. Got {self.prediction_horizon} instead.")
+        require(self.prediction_horizon >= self.N, "prediction_horizon", "LaguerreMPC",
+                f">= N = {self.N}", self.prediction_horizon)
 
     def _parametrise(self, A_aug, B_aug, C_aug) -> _Design:
         p, m = C_aug.shape[0], B_aug.shape[1]

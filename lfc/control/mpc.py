@@ -27,19 +27,22 @@ from __future__ import annotations
 
 import warnings
 from dataclasses import dataclass
+from numbers import Integral, Real
 
-import control
 import numpy as np
 import scipy.linalg
 
-from .._validation import check_int, check_positive
+from .._validation import Interval, Options, StrOptions, require, validate_parameters
+from ..model.discretise import zoh
+from ..model.system import PowerSystem
 from .base import Controller, Measurement
-from .constraints import Constraints
+from .constraints import MAX_HORIZON, Constraints
 from .hildreth import _hildreth_factored
 
 __all__ = ["augment_incremental", "prediction_matrices", "discretise_area_models", "MPC"]
 
 _AUGMENTATIONS = ("velocity", "input")
+_HORIZON = Interval(Integral, 1, MAX_HORIZON, closed="both")
 
 
 def _as_model(A, B, C, where: str):
@@ -93,8 +96,8 @@ def augment_incremental(Ad, Bd, Cd, *, augmentation: str = "velocity"):
         B_aug = np.vstack([B, C @ B])
         C_aug = np.hstack([np.zeros((p, n)), np.eye(p)])
     else:
-        raise ValueError(f"The 'augmentation' parameter of augment_incremental must be one of "
-                         f"{_AUGMENTATIONS}. Got {augmentation!r} instead.")
+        require(False, "augmentation", "augment_incremental", f"one of {_AUGMENTATIONS}",
+                augmentation)
     return A_aug, B_aug, C_aug
 
 
@@ -111,7 +114,7 @@ def prediction_matrices(A_aug, B_aug, C_aug, Np: int, Nc: int):
     A_aug, B_aug, C_aug : array_like
         Augmented model from :func:`augment_incremental`.
     Np : int
-        Prediction horizon [samples], >= Nc.
+        Prediction horizon [samples], Nc <= Np <= :data:`~lfc.control.constraints.MAX_HORIZON`.
     Nc : int
         Control horizon [samples], >= 1.
 
@@ -120,12 +123,11 @@ def prediction_matrices(A_aug, B_aug, C_aug, Np: int, Nc: int):
     F : ndarray (Np·p, n_aug)
     Phi : ndarray (Np·p, Nc·m)
     """
+    v = validate_parameters({"Np": [_HORIZON], "Nc": [_HORIZON]}, {"Np": Np, "Nc": Nc},
+                            "prediction_matrices")
+    Np, Nc = v["Np"], v["Nc"]
+    require(Np >= Nc, "Np", "prediction_matrices", f">= Nc = {Nc}", Np)
     A, B, C = _as_model(A_aug, B_aug, C_aug, "prediction_matrices")
-    Np = check_int(Np, "Np", 1, "prediction_matrices")
-    Nc = check_int(Nc, "Nc", 1, "prediction_matrices")
-    if Np < Nc:
-        raise ValueError(f"The 'Np' parameter of prediction_matrices must be >= Nc = {Nc}. "
-                         f"Got {Np} instead.")
     p, m = C.shape[0], B.shape[1]
     F = np.empty((Np * p, A.shape[0]))
     markov = np.empty((Np, p, m))                 # C̃ Ã^j B̃, j = 0..Np−1
@@ -142,24 +144,24 @@ def prediction_matrices(A_aug, B_aug, C_aug, Np: int, Nc: int):
 
 
 def discretise_area_models(system, sample_time: float):
-    """ZOH-discretised local models of every area at ``sample_time``.
+    """ZOH-discretised local models of every area at ``sample_time``, eqs. (4.2)-(4.3).
 
     Returns a list of (A, B, C), one per area: B is the ΔPc column of
     :meth:`~lfc.model.system.PowerSystem.area_model` (3.15) and C the ACE row (3.16).
+    Discretised by :func:`lfc.model.zoh` (all three inputs held, then the ΔPc column kept).
     """
     models = []
     for i in range(system.n_areas):
-        sys_d = control.c2d(system.area_model(i), sample_time, method="zoh")
-        models.append((np.asarray(sys_d.A), np.asarray(sys_d.B)[:, :1],
-                       np.asarray(sys_d.C)[:1, :]))
+        area = system.area_model(i)
+        Ad, Bd = zoh(np.asarray(area.A), np.asarray(area.B), sample_time)
+        models.append((Ad, Bd[:, :1], np.asarray(area.C)[:1, :]))
     return models
 
 
 def _centralised_model(system, sample_time: float):
     A, Bc, _, C = system.matrices()
-    n = system.n_areas
-    sys_d = control.c2d(control.ss(A, Bc, C[:n], np.zeros((n, n))), sample_time, method="zoh")
-    return [(np.asarray(sys_d.A), np.asarray(sys_d.B), np.asarray(sys_d.C))]
+    Ad, Bd = zoh(A, Bc, sample_time)
+    return [(Ad, Bd, C[:system.n_areas].copy())]
 
 
 @dataclass
@@ -204,49 +206,48 @@ class _PredictiveController(Controller):
 
     _owner = "MPC"
 
+    #: Shared constraints; subclasses add their own rows. Weights: only r_w / q shapes the
+    #: controller, so both are bounded to [1e-6, 1e6] (q may also be 0), which keeps the
+    #: Hessian ΦᵀQΦ + R factorisable; horizons to [1, MAX_HORIZON].
+    _parameter_constraints = {
+        "sample_time": Controller._parameter_constraints["sample_time"],
+        "prediction_horizon": [_HORIZON],
+        "output_weight": [Interval(Real, 1e-6, 1e6, closed="both"), Options(Real, {0})],
+        "rate_weight": [Interval(Real, 1e-6, 1e6, closed="both")],
+        "constraints": [Constraints, None],
+        "decentralised": ["boolean"],
+        "augmentation": [StrOptions(set(_AUGMENTATIONS))],
+    }
+
     def __init__(self, system_or_models, *, sample_time, prediction_horizon, output_weight,
-                 rate_weight, constraints, decentralised, augmentation):
-        self._validate_common(sample_time, prediction_horizon, output_weight, rate_weight,
-                              constraints, decentralised, augmentation)
-        self.prediction_horizon = int(prediction_horizon)
-        self.output_weight = float(output_weight)
-        self.rate_weight = float(rate_weight)
-        self.constraints = constraints
-        self.decentralised = bool(decentralised)
-        self.augmentation = augmentation
+                 rate_weight, constraints, decentralised, augmentation, **specific):
+        # Validation first, for every parameter, before any design computation.
+        v = validate_parameters(
+            self._parameter_constraints,
+            dict(sample_time=sample_time, prediction_horizon=prediction_horizon,
+                 output_weight=output_weight, rate_weight=rate_weight,
+                 constraints=constraints, decentralised=decentralised,
+                 augmentation=augmentation, **specific), self._owner)
+        self.prediction_horizon = v["prediction_horizon"]
+        self.output_weight = float(v["output_weight"])
+        self.rate_weight = v["rate_weight"]
+        self.constraints = v["constraints"]
+        self.decentralised = v["decentralised"]
+        self.augmentation = v["augmentation"]
+        for name in specific:
+            setattr(self, name, v[name])
         self._validate_specific()
-        models, n_areas = self._resolve_models(system_or_models, float(sample_time))
+        models, n_areas = self._resolve_models(system_or_models, v["sample_time"])
         super().__init__(n_areas, sample_time)
         self.set_models(models)
         self.reset()
 
     # -- validation ----------------------------------------------------------------------
-    def _validate_common(self, sample_time, Np, q, r_w, constraints, decentralised,
-                         augmentation):
-        owner = self._owner
-        if isinstance(sample_time, bool) or not isinstance(sample_time, (int, float, np.number)) \
-                or not (np.isfinite(sample_time) and sample_time > 0):
-            raise ValueError(f"The 'sample_time' parameter of {owner} must be a positive "
-                             f"number of seconds. Got {sample_time!r} instead.")
-        check_int(Np, "prediction_horizon", 1, owner)
-        check_positive(q, "output_weight", owner, allow_zero=True)
-        check_positive(r_w, "rate_weight", owner)
-        if constraints is not None and not isinstance(constraints, Constraints):
-            raise TypeError(f"The 'constraints' parameter of {owner} must be an "
-                            f"lfc.control.Constraints or None. Got {type(constraints).__name__} "
-                            f"instead.")
-        if not isinstance(decentralised, (bool, np.bool_)):
-            raise TypeError(f"The 'decentralised' parameter of {owner} must be a bool. "
-                            f"Got {decentralised!r} instead.")
-        if augmentation not in _AUGMENTATIONS:
-            raise ValueError(f"The 'augmentation' parameter of {owner} must be one of "
-                             f"{_AUGMENTATIONS}. Got {augmentation!r} instead.")
-
     def _validate_specific(self):
-        """Subclass hook for its own parameters (called before any design)."""
+        """Subclass hook for relations between its own parameters (before any design)."""
 
     def _resolve_models(self, system_or_models, sample_time):
-        if hasattr(system_or_models, "area_model"):
+        if isinstance(system_or_models, PowerSystem):
             system = system_or_models
             if self.decentralised:
                 return discretise_area_models(system, sample_time), system.n_areas
@@ -562,15 +563,15 @@ class MPC(_PredictiveController):
         The system (its area models are discretised by ZOH at ``sample_time``) or explicit
         discrete models at the sample time (see :meth:`from_models`).
     sample_time : float
-        Ts [s].
+        Ts [s], in (0, 1e4].
     prediction_horizon : int
-        Np [samples].
+        Np [samples], in [Nc, 1000] (:data:`~lfc.control.constraints.MAX_HORIZON`).
     control_horizon : int
         Nc [samples], 1 <= Nc <= Np.
     output_weight : float
-        q >= 0 on the ACE.
+        q on the ACE: 0 or in [1e-6, 1e6].
     rate_weight : float
-        r_w > 0 on Δu.
+        r_w on Δu, in [1e-6, 1e6].
     constraints : Constraints or None
         Rate/amplitude/soft output bounds, Sec. 4.2.3.
     decentralised : bool, default True
@@ -582,22 +583,21 @@ class MPC(_PredictiveController):
 
     _owner = "MPC"
 
+    _parameter_constraints = {**_PredictiveController._parameter_constraints,
+                              "control_horizon": [_HORIZON]}
+
     def __init__(self, system, *, sample_time: float, prediction_horizon: int,
                  control_horizon: int, output_weight: float = 1.0, rate_weight: float = 1.0,
                  constraints: Constraints | None = None, decentralised: bool = True,
                  augmentation: str = "velocity"):
-        self.control_horizon = control_horizon
         super().__init__(system, sample_time=sample_time, prediction_horizon=prediction_horizon,
                          output_weight=output_weight, rate_weight=rate_weight,
                          constraints=constraints, decentralised=decentralised,
-                         augmentation=augmentation)
+                         augmentation=augmentation, control_horizon=control_horizon)
 
     def _validate_specific(self):
-        self.control_horizon = check_int(self.control_horizon, "control_horizon", 1, "MPC")
-        if self.prediction_horizon < self.control_horizon:
-            raise ValueError(f"The 'prediction_horizon' parameter of MPC must be >= "
-                             f"control_horizon = {self.control_horizon}. Got "
-                             f"{self.prediction_horizon} instead.")
+        require(self.prediction_horizon >= self.control_horizon, "prediction_horizon", "MPC",
+                f">= control_horizon = {self.control_horizon}", self.prediction_horizon)
 
     def _parametrise(self, A_aug, B_aug, C_aug) -> _Design:
         Np, Nc = self.prediction_horizon, self.control_horizon

@@ -9,28 +9,11 @@ from __future__ import annotations
 
 import numpy as np
 
+from .._validation import Array, validate_parameters
+from ..model.system import PowerSystem
 from .base import Controller, Measurement
 
 __all__ = ["PI"]
-
-
-def _per_area(value, n_areas: int, name: str) -> np.ndarray:
-    if isinstance(value, bool):
-        raise TypeError(f"The '{name}' parameter of PI must be a number or a sequence of "
-                        f"{n_areas} numbers. Got {value!r} instead.")
-    try:
-        arr = np.asarray(value, dtype=float)
-    except (TypeError, ValueError):
-        raise TypeError(f"The '{name}' parameter of PI must be a number or a sequence of "
-                        f"{n_areas} numbers. Got {value!r} instead.") from None
-    if arr.ndim == 0:
-        arr = np.full(n_areas, float(arr))
-    if arr.shape != (n_areas,):
-        raise ValueError(f"The '{name}' parameter of PI must have {n_areas} entries (one per "
-                         f"area). Got shape {arr.shape} instead.")
-    if not np.all(np.isfinite(arr)):
-        raise ValueError(f"The '{name}' parameter of PI must be finite. Got {arr} instead.")
-    return arr
 
 
 class PI(Controller):
@@ -47,14 +30,14 @@ class PI(Controller):
     Parameters
     ----------
     system_or_n_areas : PowerSystem or int
-        The system served (only its number of areas is used) or the number of areas.
+        The system served (only its number of areas is used) or the number of areas (>= 1).
     integral_gain : float or sequence (n_areas,), default (−0.3, −0.2, −0.4)
-        Ki [pu/(pu s)], Sec. 3.5a. Negative: ACE > 0 (area exporting too much / frequency
-        high) lowers the set point.
+        Ki [pu/(pu s)], Sec. 3.5a, finite real numbers (strings are refused). Negative:
+        ACE > 0 (area exporting too much / frequency high) lowers the set point.
     proportional_gain : float or sequence (n_areas,), default 0
-        Kp [pu/pu]; not given in the thesis.
+        Kp [pu/pu], finite; not given in the thesis.
     sample_time : float, default 0.01
-        Ts [s].
+        Ts [s], in (0, 1e4].
 
     Attributes
     ----------
@@ -62,12 +45,23 @@ class PI(Controller):
         ∫ ACE dt accumulated so far [pu s].
     """
 
+    _parameter_constraints = {
+        **Controller._parameter_constraints,
+        "integral_gain": [Array(("n_areas",), scalar=True)],
+        "proportional_gain": [Array(("n_areas",), scalar=True)],
+    }
+
     def __init__(self, system_or_n_areas, *, integral_gain=(-0.3, -0.2, -0.4),
                  proportional_gain=0.0, sample_time: float = 0.01):
-        n_areas = getattr(system_or_n_areas, "n_areas", system_or_n_areas)
+        n_areas = (system_or_n_areas.n_areas if isinstance(system_or_n_areas, PowerSystem)
+                   else system_or_n_areas)
         super().__init__(n_areas, sample_time)
-        self.integral_gain = _per_area(integral_gain, self.n_areas, "integral_gain")
-        self.proportional_gain = _per_area(proportional_gain, self.n_areas, "proportional_gain")
+        gains = validate_parameters(self._parameter_constraints,
+                                    {"integral_gain": integral_gain,
+                                     "proportional_gain": proportional_gain},
+                                    "PI", dims={"n_areas": self.n_areas})
+        self.integral_gain = gains["integral_gain"]
+        self.proportional_gain = gains["proportional_gain"]
         self.integral_ = np.zeros(self.n_areas)
 
     def reset(self) -> None:

@@ -20,16 +20,19 @@ frequency deviation ``Δf`` in Hz for the generator-load model (as Table 3.1's u
 
 from __future__ import annotations
 
+import functools
 import math
-import tomllib
 from dataclasses import dataclass
+from numbers import Integral, Real
 from pathlib import Path
 from typing import NamedTuple
 
 import control
 import numpy as np
 
-from .._validation import check_in_range, check_int, check_positive, check_real
+from .._validation import (Interval, InvalidParameterError, read_toml, validate_file,
+                           validate_parameters, validate_params)
+from .system import PARAMETER_RANGES, _area_block
 
 __all__ = [
     "generator_load_model",
@@ -52,23 +55,25 @@ __all__ = [
 
 
 # --------------------------------------------------------------------------- validation
+#
+# Ranges on the principle of lfc.model.system.PARAMETER_RANGES: a per-unit quantity more
+# than four decades from 1 pu, an inertia outside [1e-4, 1e4] s or a frequency outside
+# [1, 1e4] Hz is a unit or typing error, refused with one line naming the parameter.
 
-
-def _real(value, name: str, owner: str) -> float:
-    return check_real(value, name, owner)
-
-
-def _positive(value, name: str, owner: str) -> float:
-    return check_positive(value, name, owner)
-
-
-def _non_negative(value, name: str, owner: str) -> float:
-    return check_positive(value, name, owner, allow_zero=True)
+_REAL = Interval(Real, None, None, closed="neither")              # any finite real
+_PU = Interval(Real, 1e-4, 1e4, closed="both")                    # voltages, reactances [pu]
+_PU_OR_ZERO = Interval(Real, 0, 1e4, closed="both")
+_INERTIA = Interval(Real, 1e-4, 1e4, closed="both")               # H, M = 2H [s]
+_FREQUENCY = Interval(Real, 1, 1e4, closed="both")                # f0 [Hz]
+_SPEED = Interval(Real, 2 * math.pi, 2 * math.pi * 1e4, closed="both")   # ω0 [rad/s]
+_POWER_FACTOR = Interval(Real, 0, 1, closed="right")
 
 
 # ------------------------------------------------------------- generator-load model (2.3.1)
 
 
+@validate_params({f: [PARAMETER_RANGES[f]] for f in (
+    "inertia_2h", "damping", "droop", "governor_time_constant", "turbine_time_constant")})
 def generator_load_model(
     inertia_2h: float,
     damping: float,
@@ -94,15 +99,18 @@ def generator_load_model(
     ----------
     inertia_2h : float
         2H, the inertia coefficient multiplying ``s Δf`` in (2.11) [pu s] (Table 3.1 column
-        "2H"), > 0.
+        "2H"), in [1e-4, 1e4].
     damping : float
-        Load damping D [pu/Hz], >= 0.
+        Load damping D [pu/Hz], in [0, 1e4].
     droop : float
-        Speed droop R [Hz/pu], > 0.
+        Speed droop R [Hz/pu], in [1e-4, 1e4].
     governor_time_constant : float
-        Tg [s], > 0.
+        Tg [s], in [1e-4, 1e4].
     turbine_time_constant : float
-        Tt [s], > 0.
+        Tt [s], in [1e-4, 1e4].
+
+    The ranges are those of :class:`lfc.model.system.Area`, and the matrices come from the
+    same area block as the multi-area model (:func:`lfc.model.system._area_block`).
 
     Returns
     -------
@@ -110,27 +118,12 @@ def generator_load_model(
         Continuous-time system with 3 states, inputs ``["dPL", "dPc"]`` and output
         ``["df"]``; ``D = 0``.
     """
-    owner = "generator_load_model"
-    two_h = _positive(inertia_2h, "inertia_2h", owner)
-    d = _non_negative(damping, "damping", owner)
-    r = _positive(droop, "droop", owner)
-    tg = _positive(governor_time_constant, "governor_time_constant", owner)
-    tt = _positive(turbine_time_constant, "turbine_time_constant", owner)
-
-    A = np.array(
-        [
-            [-1.0 / tg, 0.0, -1.0 / (r * tg)],  # (2.13)
-            [1.0 / tt, -1.0 / tt, 0.0],  # (2.12)
-            [0.0, 1.0 / two_h, -d / two_h],  # (2.11)
-        ]
-    )
-    B = np.array(
-        [
-            [0.0, 1.0 / tg],  # ΔPc enters the governor, (2.13); printed (2.14) has it in row 2
-            [0.0, 0.0],
-            [-1.0 / two_h, 0.0],  # ΔPL enters the swing row, (2.11); printed (2.14) has row 1
-        ]
-    )
+    A, b_control, b_load = _area_block(float(inertia_2h), float(damping), float(droop),
+                                       float(governor_time_constant),
+                                       float(turbine_time_constant))    # (2.11)-(2.13)
+    # ΔPL enters the swing row (2.11) and ΔPc the governor (2.13); the printed (2.14) has
+    # them in rows 1 and 2.
+    B = np.column_stack([b_load, b_control])
     C = np.array([[0.0, 0.0, 1.0]])
     D = np.zeros((1, 2))
     return control.ss(
@@ -145,6 +138,8 @@ def generator_load_model(
     )
 
 
+@validate_params({"load_step": [_REAL], "damping": [PARAMETER_RANGES["damping"]],
+                  "droop": [PARAMETER_RANGES["droop"]]})
 def steady_state_frequency_deviation(load_step: float, damping: float, droop: float) -> float:
     """Steady-state frequency deviation of the single-area model after a load step.
 
@@ -159,25 +154,24 @@ def steady_state_frequency_deviation(load_step: float, damping: float, droop: fl
     load_step : float
         Step in the non-frequency-sensitive load ΔPL [pu]; any sign.
     damping : float
-        Load damping D [pu/Hz], >= 0.
+        Load damping D [pu/Hz], in [0, 1e4].
     droop : float
-        Speed droop R [Hz/pu], > 0.
+        Speed droop R [Hz/pu], in [1e-4, 1e4].
 
     Returns
     -------
     float
         Δf_ss [Hz].
     """
-    owner = "steady_state_frequency_deviation"
-    dpl = _real(load_step, "load_step", owner)
-    d = _non_negative(damping, "damping", owner)
-    r = _positive(droop, "droop", owner)
+    dpl, d, r = float(load_step), float(damping), float(droop)
     return -dpl / (d + 1.0 / r)  # s = 0 in (2.11)-(2.13)
 
 
 # ---------------------------------------------------------- swing equation (3.26)-(3.30)
 
 
+@validate_params({"inertia_h": [_INERTIA], "synchronising_power": [_REAL],
+                  "f0": [_FREQUENCY]})
 def swing_natural_frequency(
     inertia_h: float, synchronising_power: float, f0: float = 50.0
 ) -> float:
@@ -189,11 +183,11 @@ def swing_natural_frequency(
     Parameters
     ----------
     inertia_h : float
-        Inertia constant H [s] (MJ/MVA), > 0.
+        Inertia constant H [s] (MJ/MVA), in [1e-4, 1e4].
     synchronising_power : float
         Synchronising power coefficient ``P_s = P_max cos δ0`` [pu/rad]; must be > 0.
     f0 : float, default 50.0
-        Nominal frequency [Hz], > 0.
+        Nominal frequency [Hz], in [1, 1e4].
 
     Returns
     -------
@@ -206,12 +200,9 @@ def swing_natural_frequency(
         If ``synchronising_power <= 0``: then (3.29) has a root in the closed right
         half-plane, the machine is unstable and no oscillation frequency exists.
     """
-    owner = "swing_natural_frequency"
-    h = _positive(inertia_h, "inertia_h", owner)
-    ps = _real(synchronising_power, "synchronising_power", owner)
-    f = _positive(f0, "f0", owner)
+    h, ps, f = float(inertia_h), float(synchronising_power), float(f0)
     if ps <= 0.0:
-        raise ValueError(
+        raise InvalidParameterError(
             "The 'synchronising_power' parameter of swing_natural_frequency must be > 0. "
             f"Got {ps!r} instead: with P_s <= 0 eq. (3.29) has a root in the closed right "
             "half-plane, so the system is unstable and has no natural frequency."
@@ -219,18 +210,20 @@ def swing_natural_frequency(
     return math.sqrt(math.pi * f * ps / h)  # (3.30)
 
 
+@validate_params({"inertia_h": [_INERTIA], "synchronising_power": [_REAL],
+                  "f0": [_FREQUENCY]})
 def swing_roots(inertia_h: float, synchronising_power: float, f0: float = 50.0) -> np.ndarray:
     """Roots of the linearised swing equation, eq. (3.29): ``s² = -π f0 P_s / H``.
 
     Parameters
     ----------
     inertia_h : float
-        Inertia constant H [s], > 0.
+        Inertia constant H [s], in [1e-4, 1e4].
     synchronising_power : float
         Synchronising power coefficient P_s [pu/rad]; any sign (P_s < 0 gives one root in
         the right half-plane).
     f0 : float, default 50.0
-        Nominal frequency [Hz], > 0.
+        Nominal frequency [Hz], in [1, 1e4].
 
     Returns
     -------
@@ -238,14 +231,13 @@ def swing_roots(inertia_h: float, synchronising_power: float, f0: float = 50.0) 
         ``[+sqrt(-π f0 P_s / H), -sqrt(-π f0 P_s / H)]`` [1/s]: ``±j ω_n`` for P_s > 0,
         ``±σ`` (real) for P_s < 0.
     """
-    owner = "swing_roots"
-    h = _positive(inertia_h, "inertia_h", owner)
-    ps = _real(synchronising_power, "synchronising_power", owner)
-    f = _positive(f0, "f0", owner)
+    h, ps, f = float(inertia_h), float(synchronising_power), float(f0)
     root = np.sqrt(complex(-math.pi * f * ps / h))  # (3.29)
     return np.array([root, -root])
 
 
+@validate_params({"inertia_h": [_INERTIA], "synchronising_power": [_REAL],
+                  "f0": [_FREQUENCY]})
 def linearised_swing_model(
     inertia_h: float, synchronising_power: float, f0: float = 50.0
 ) -> control.StateSpace:
@@ -265,20 +257,17 @@ def linearised_swing_model(
     Parameters
     ----------
     inertia_h : float
-        Inertia constant H [s], > 0.
+        Inertia constant H [s], in [1e-4, 1e4].
     synchronising_power : float
         P_s [pu/rad]; any sign.
     f0 : float, default 50.0
-        Nominal frequency [Hz], > 0.
+        Nominal frequency [Hz], in [1, 1e4].
 
     Returns
     -------
     control.StateSpace
     """
-    owner = "linearised_swing_model"
-    h = _positive(inertia_h, "inertia_h", owner)
-    ps = _real(synchronising_power, "synchronising_power", owner)
-    f = _positive(f0, "f0", owner)
+    h, ps, f = float(inertia_h), float(synchronising_power), float(f0)
     gain = math.pi * f / h  # inverse of the H/(π f0) in (3.28)
     A = np.array([[0.0, 1.0], [-gain * ps, 0.0]])  # (3.28)
     B = np.array([[0.0], [gain]])
@@ -298,6 +287,7 @@ def linearised_swing_model(
 # ------------------------------------------------- small-signal rotor model (2.15)-(2.21)
 
 
+@validate_params({"E_internal": [_PU], "E_s": [_PU], "X_T": [_PU], "delta0": [_REAL]})
 def synchronising_coefficient(
     E_internal: float, E_s: float, X_T: float, delta0: float
 ) -> float:
@@ -309,11 +299,11 @@ def synchronising_coefficient(
     Parameters
     ----------
     E_internal : float
-        Internal (transient) EMF E' [pu], > 0.
+        Internal (transient) EMF E' [pu], in [1e-4, 1e4].
     E_s : float
-        Infinite-bus voltage [pu], > 0.
+        Infinite-bus voltage [pu], in [1e-4, 1e4].
     X_T : float
-        Total reactance between the two EMFs [pu], > 0.
+        Total reactance between the two EMFs [pu], in [1e-4, 1e4].
     delta0 : float
         Operating load angle δ0 [rad].
 
@@ -322,14 +312,11 @@ def synchronising_coefficient(
     float
         K1 [pu torque/rad].
     """
-    owner = "synchronising_coefficient"
-    e = _positive(E_internal, "E_internal", owner)
-    es = _positive(E_s, "E_s", owner)
-    xt = _positive(X_T, "X_T", owner)
-    d0 = _real(delta0, "delta0", owner)
+    e, es, xt, d0 = float(E_internal), float(E_s), float(X_T), float(delta0)
     return e * es / xt * math.cos(d0)  # (2.16)
 
 
+@validate_params({"K1": [_REAL], "KD": [_REAL], "M": [_INERTIA], "omega0": [_SPEED]})
 def excitation_small_signal_model(
     K1: float, KD: float, M: float, omega0: float = 377.0
 ) -> control.StateSpace:
@@ -351,20 +338,16 @@ def excitation_small_signal_model(
     KD : float
         Damping torque coefficient [pu torque / pu speed], eq. (2.17); any sign.
     M : float
-        Inertia coefficient M = 2H [s], > 0.
+        Inertia coefficient M = 2H [s], in [1e-4, 1e4].
     omega0 : float, default 377.0
-        Base rotor electrical speed [rad/s], > 0. The thesis' 377 rad/s is 2π·60, a 60 Hz
+        Base rotor electrical speed [rad/s], in [2π, 2π·1e4]. The thesis' 377 rad/s is 2π·60, a 60 Hz
         base, although the rest of the thesis uses f0 = 50 Hz (314.16 rad/s).
 
     Returns
     -------
     control.StateSpace
     """
-    owner = "excitation_small_signal_model"
-    k1 = _real(K1, "K1", owner)
-    kd = _real(KD, "KD", owner)
-    m = _positive(M, "M", owner)
-    w0 = _positive(omega0, "omega0", owner)
+    k1, kd, m, w0 = float(K1), float(KD), float(M), float(omega0)
     A = np.array([[0.0, w0], [-k1 / m, -kd / m]])  # (2.20)
     B = np.array([[0.0], [1.0 / m]])  # (2.20)
     C = np.array([[1.0, 0.0]])  # (2.21)
@@ -391,14 +374,11 @@ class PQCircle(NamedTuple):
     radius: float
 
 
-def _reactances(vt, xs, xe, owner):
-    return (
-        _positive(vt, "Vt", owner),
-        _positive(xs, "Xs", owner),
-        _positive(xe, "Xe", owner),
-    )
+_REACTANCES = {"Vt": [_PU], "Xs": [_PU], "Xe": [_PU]}
 
 
+@validate_params({**_REACTANCES,
+                  "delta": [Interval(Real, 0, math.pi, closed="neither")]})   # sin δ > 0
 def pq_circle(Vt: float, Xs: float, Xe: float, delta: float) -> PQCircle:
     """Locus of terminal (P, Q) at constant load angle δ, eqs. (2.30)-(2.33).
 
@@ -417,11 +397,11 @@ def pq_circle(Vt: float, Xs: float, Xe: float, delta: float) -> PQCircle:
     Parameters
     ----------
     Vt : float
-        Terminal voltage magnitude [pu], > 0.
+        Terminal voltage magnitude [pu], in [1e-4, 1e4].
     Xs : float
-        Machine (synchronous) reactance [pu], > 0.
+        Machine (synchronous) reactance [pu], in [1e-4, 1e4].
     Xe : float
-        External reactance to the infinite bus [pu], > 0.
+        External reactance to the infinite bus [pu], in [1e-4, 1e4].
     delta : float
         Load angle δ [rad], in (0, π).
 
@@ -430,9 +410,7 @@ def pq_circle(Vt: float, Xs: float, Xe: float, delta: float) -> PQCircle:
     PQCircle
         ``(p0, q0, radius)`` [pu].
     """
-    owner = "pq_circle"
-    vt, xs, xe = _reactances(Vt, Xs, Xe, owner)
-    d = check_in_range(delta, "delta", 0.0, math.pi, owner, closed="neither")  # sin δ > 0
+    vt, xs, xe, d = float(Vt), float(Xs), float(Xe), float(delta)
     xt = xs + xe
     p0 = -(vt**2) * xt / (2.0 * xs * xe * math.tan(d))  # (2.31)
     q0 = vt**2 / 2.0 * (1.0 / xe - 1.0 / xs)  # (2.32)
@@ -440,6 +418,7 @@ def pq_circle(Vt: float, Xs: float, Xe: float, delta: float) -> PQCircle:
     return PQCircle(p0, q0, r0)
 
 
+@validate_params(_REACTANCES)
 def static_stability_limit(Vt: float, Xs: float, Xe: float) -> PQCircle:
     """Theoretical steady-state stability limit circle, eq. (2.34).
 
@@ -453,18 +432,18 @@ def static_stability_limit(Vt: float, Xs: float, Xe: float) -> PQCircle:
     Parameters
     ----------
     Vt : float
-        Terminal voltage magnitude [pu], > 0.
+        Terminal voltage magnitude [pu], in [1e-4, 1e4].
     Xs : float
-        Machine (synchronous) reactance [pu], > 0.
+        Machine (synchronous) reactance [pu], in [1e-4, 1e4].
     Xe : float
-        External reactance [pu], > 0.
+        External reactance [pu], in [1e-4, 1e4].
 
     Returns
     -------
     PQCircle
         ``(0.0, q0, radius)`` [pu].
     """
-    vt, xs, xe = _reactances(Vt, Xs, Xe, "static_stability_limit")
+    vt, xs, xe = float(Vt), float(Xs), float(Xe)
     q0 = vt**2 / 2.0 * (1.0 / xe - 1.0 / xs)  # (2.34), centre
     radius = vt**2 / 2.0 * (1.0 / xs + 1.0 / xe)  # (2.34), radius
     return PQCircle(0.0, q0, radius)
@@ -494,6 +473,7 @@ class OperatingPoint(NamedTuple):
     current: float
 
 
+@validate_params({"P": [_REAL], "Q": [_REAL], **_REACTANCES})
 def operating_point(P: float, Q: float, Vt: float, Xs: float, Xe: float) -> OperatingPoint:
     """Solve the circuit of Fig. 2.3 for a terminal output (P, Q) at voltage Vt.
 
@@ -508,25 +488,22 @@ def operating_point(P: float, Q: float, Vt: float, Xs: float, Xe: float) -> Oper
     Q : float
         Reactive power delivered at the terminal [pu] (> 0 over-excited).
     Vt : float
-        Terminal voltage magnitude [pu], > 0.
+        Terminal voltage magnitude [pu], in [1e-4, 1e4].
     Xs : float
-        Machine reactance [pu], > 0.
+        Machine reactance [pu], in [1e-4, 1e4].
     Xe : float
-        External reactance [pu], > 0.
+        External reactance [pu], in [1e-4, 1e4].
 
     Returns
     -------
     OperatingPoint
     """
-    owner = "operating_point"
-    p = _real(P, "P", owner)
-    q = _real(Q, "Q", owner)
-    vt, xs, xe = _reactances(Vt, Xs, Xe, owner)
+    p, q, vt, xs, xe = float(P), float(Q), float(Vt), float(Xs), float(Xe)
     current = complex(p, -q) / vt  # I = conj(S / Vt) with Vt on the real axis
     e = vt + 1j * xs * current
     v = vt - 1j * xe * current
     if abs(v) == 0.0:
-        raise ValueError(
+        raise InvalidParameterError(
             f"The 'Q' parameter of operating_point drives the infinite-bus voltage to zero "
             f"(Q = Vt²/Xe). Got {q!r} instead."
         )
@@ -617,6 +594,10 @@ def _practical_limit_p(q, vt, xs, xe, margin, left=np.nan):
     return np.interp(q, q_prac, p_prac, left=left, right=np.nan)
 
 
+@validate_params({**_REACTANCES, "rated_apparent_power": [_PU],
+                  "rated_power_factor": [_POWER_FACTOR], "prime_mover_limit": [_PU, None],
+                  "stability_margin": [_PU_OR_ZERO],
+                  "n_points": [Interval(Integral, 10, 10**6, closed="both")]})
 def pq_capability_points(
     Vt: float,
     Xs: float,
@@ -639,38 +620,34 @@ def pq_capability_points(
     Parameters
     ----------
     Vt : float
-        Terminal voltage [pu], > 0.
+        Terminal voltage [pu], in [1e-4, 1e4].
     Xs : float
-        Synchronous reactance [pu], > 0.
+        Synchronous reactance [pu], in [1e-4, 1e4].
     Xe : float
-        External reactance [pu], > 0.
+        External reactance [pu], in [1e-4, 1e4].
     rated_apparent_power : float, default 1.0
-        Rated MVA [pu], > 0 (armature limit at ``Vt``: ``Vt · I_rated``, with ``I_rated``
+        Rated MVA [pu], in [1e-4, 1e4] (armature limit at ``Vt``: ``Vt · I_rated``, with ``I_rated``
         the current at rated MVA and ``Vt``).
     rated_power_factor : float, default 0.9
         Rated (lagging) power factor, in (0, 1].
     prime_mover_limit : float or None, default None
-        Turbine limit [pu], > 0; None means the rated MW, ``S_rated · pf``.
+        Turbine limit [pu], in [1e-4, 1e4]; None means the rated MW, ``S_rated · pf``.
     stability_margin : float, default 0.1
-        Practical margin below the theoretical stability limit [pu], >= 0.
+        Practical margin below the theoretical stability limit [pu], in [0, 1e4].
     n_points : int, default 400
-        Points per curve, >= 10.
+        Points per curve, in [10, 1e6].
 
     Returns
     -------
     CapabilityChart
     """
-    owner = "pq_capability_points"
-    vt, xs, xe = _reactances(Vt, Xs, Xe, owner)
-    s_rated = _positive(rated_apparent_power, "rated_apparent_power", owner)
-    pf = check_in_range(rated_power_factor, "rated_power_factor", 0.0, 1.0, owner, closed="right")
+    vt, xs, xe = float(Vt), float(Xs), float(Xe)
+    s_rated, pf = float(rated_apparent_power), float(rated_power_factor)
     p_rated = s_rated * pf
     q_rated = s_rated * math.sqrt(1.0 - pf**2)
-    p_max = p_rated if prime_mover_limit is None else _positive(
-        prime_mover_limit, "prime_mover_limit", owner
-    )
-    margin = _non_negative(stability_margin, "stability_margin", owner)
-    n_points = check_int(n_points, "n_points", minimum=10, owner=owner)
+    p_max = p_rated if prime_mover_limit is None else float(prime_mover_limit)
+    margin = float(stability_margin)
+    n_points = int(n_points)
 
     a = vt**2 / xs  # centre offset of the excitation circles, from (2.23)
     e_max = operating_point(p_rated, q_rated, vt, xs, xe).E
@@ -732,6 +709,8 @@ def pq_capability_points(
 class SynchronousMachine:
     """Parameters of a machine on an infinite bus (data/machines/*.toml), per unit.
 
+    Validated on creation; the ranges are those of :func:`load_machine`.
+
     Attributes
     ----------
     name : str
@@ -770,20 +749,53 @@ class SynchronousMachine:
     damping_coefficient: float
 
 
-_POSITIVE_FIELDS = (
-    "terminal_voltage",
-    "synchronous_reactance",
-    "external_reactance",
-    "rated_apparent_power",
-    "rated_power_factor",
-    "prime_mover_limit",
-    "inertia_h",
-    "nominal_frequency",
-)
+    def __post_init__(self):
+        values = validate_parameters(_MACHINE_CONSTRAINTS,
+                                     {f: getattr(self, f) for f in _MACHINE_CONSTRAINTS},
+                                     "SynchronousMachine")
+        for field, value in values.items():
+            object.__setattr__(self, field, value)
+
+
+#: Ranges of the machine data (per unit on the machine base), enforced on files and in code.
+_MACHINE_CONSTRAINTS = {
+    "name": [str],
+    "terminal_voltage": [_PU],
+    "synchronous_reactance": [_PU],
+    "external_reactance": [_PU],
+    "rated_apparent_power": [_PU],
+    "rated_power_factor": [_POWER_FACTOR],
+    "prime_mover_limit": [_PU],
+    "stability_margin": [_PU_OR_ZERO],
+    "inertia_h": [_INERTIA],
+    "nominal_frequency": [_FREQUENCY],
+    "damping_coefficient": [_PU_OR_ZERO],
+}
+
+
+@functools.lru_cache(maxsize=1)
+def _machine_file_schema():
+    """pydantic model of a machine file, built from :data:`_MACHINE_CONSTRAINTS`."""
+    from pydantic import BaseModel, ConfigDict, create_model
+
+    fields = {f: (c[0].file_type(), ...) for f, c in _MACHINE_CONSTRAINTS.items() if f != "name"}
+    strict = ConfigDict(extra="forbid", strict=True)
+    table = create_model("MachineTable", __config__=strict, name=(str | None, None), **fields)
+
+    class MachineFile(BaseModel):
+        model_config = strict
+        machine: table
+
+    return MachineFile
 
 
 def load_machine(path: str | Path) -> SynchronousMachine:
     """Read a ``[machine]`` table from a TOML file into :class:`SynchronousMachine`.
+
+    Every field of :class:`SynchronousMachine` except ``name`` is required, as a TOML number
+    in its range: voltages, reactances, rated power, prime-mover limit in [1e-4, 1e4] pu,
+    power factor in (0, 1], stability margin and KD in [0, 1e4], H in [1e-4, 1e4] s, f0 in
+    [1, 1e4] Hz. Unknown keys are refused.
 
     Parameters
     ----------
@@ -793,23 +805,15 @@ def load_machine(path: str | Path) -> SynchronousMachine:
     Returns
     -------
     SynchronousMachine
+
+    Raises
+    ------
+    ParameterFileError
+        One line naming the file and the field (``typical.toml: machine.inertia_h: must be
+        <= 10000.0, got 1e+300``).
     """
-    owner = "load_machine"
-    with open(path, "rb") as fh:
-        table = tomllib.load(fh)
-    if "machine" not in table:
-        raise ValueError(f"The file given to {owner} has no [machine] table: {path}.")
-    raw = table["machine"]
-    fields = [f for f in SynchronousMachine.__dataclass_fields__ if f != "name"]
-    missing = [f for f in fields if f not in raw]
-    if missing:
-        raise ValueError(f"The [machine] table of {path} lacks the keys {missing}.")
-    values = {}
-    for f in fields:
-        if f in _POSITIVE_FIELDS:
-            values[f] = _positive(raw[f], f, owner)
-        else:
-            values[f] = _non_negative(raw[f], f, owner)
-    check_in_range(values["rated_power_factor"], "rated_power_factor", 0.0, 1.0, owner,
-                   closed="right")
-    return SynchronousMachine(name=str(raw.get("name", Path(path).stem)), **values)
+    data, src = read_toml(path)
+    spec = validate_file(_machine_file_schema(), data, src).machine
+    values = spec.model_dump()
+    values["name"] = values["name"] or Path(src).stem
+    return SynchronousMachine(**values)

@@ -17,56 +17,113 @@ ACE, Δf, ΔPtie and ΔPm, each for all areas (4 N outputs).
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass, replace
+import numbers
+from numbers import Real
 
 import control
 import numpy as np
 
-from .._validation import check_positive, read_toml
+from .._validation import (Array, Interval, ParameterFileError, StrOptions, read_toml, require,
+                           validate_file, validate_parameters)
 
-__all__ = ["Area", "PowerSystem", "load_system", "STATE_NAMES", "SystemFileError"]
+__all__ = ["Area", "PowerSystem", "load_system", "area_control_error", "STATE_NAMES",
+           "SystemFileError", "PARAMETER_RANGES"]
 
 #: Names of the four states of one area, in order.
 STATE_NAMES = ("dPg", "dPm", "df", "dPtie")
 
-_AREA_FIELDS = {
-    "name": "area name",
-    "damping": "D [pu/Hz]",
-    "inertia_2h": "2H [pu s]",
-    "droop": "R [Hz/pu]",
-    "governor_time_constant": "Tg [s]",
-    "turbine_time_constant": "Tt [s]",
-    "bias": "published frequency bias β [pu/Hz]",
+# Plausible ranges of the physical parameters, on one principle: every quantity is refused
+# when it is more than four decades away from the per-unit scale (time constants from 0.1 ms
+# to about 3 h, per-unit gains from 1e-4 to 1e4). Inside these ranges every rate of the model
+# (1/Tg, 1/(R Tg), D/2H, 2π T_ij / 2H) lies in [1e-12, 1e12] 1/s, so the matrices, their
+# exponential and the simulation stay finite; outside them a value is a unit or typing error
+# (damping = 1e300, governor_time_constant = 1e-300).
+_TIME_CONSTANT = Interval(Real, 1e-4, 1e4, closed="both")
+_PER_UNIT = Interval(Real, 1e-4, 1e4, closed="both")
+_PER_UNIT_OR_ZERO = Interval(Real, 0, 1e4, closed="both")
+_BIAS = Interval(Real, 0, 1e4, closed="right")
+
+#: The documented range of every parameter of the model (also enforced on files).
+PARAMETER_RANGES = {
+    "damping": _PER_UNIT_OR_ZERO,               # D [pu/Hz], >= 0 (no frequency-sensitive load)
+    "inertia_2h": _PER_UNIT,                    # 2H [pu s]
+    "droop": _PER_UNIT,                         # R [Hz/pu]
+    "governor_time_constant": _TIME_CONSTANT,   # Tg [s]
+    "turbine_time_constant": _TIME_CONSTANT,    # Tt [s]
+    "bias": _BIAS,                              # β [pu/Hz], > 0
+    "tie_coefficient": _PER_UNIT_OR_ZERO,       # T_ij [pu/Hz]
+    "tie_line_scale": Interval(Real, 0, 1e4, closed="right"),
+    "nominal_frequency": Interval(Real, 1, 1e4, closed="both"),   # f0 [Hz]
 }
-_TOP_FIELDS = {"name", "source", "description", "nominal_frequency", "tie_line_scale",
-               "ace_bias", "units", "area", "tie_lines"}
 
 
-class SystemFileError(ValueError):
+class SystemFileError(ParameterFileError):
     """A power-system parameter file is malformed; the message names file and field."""
+
+
+def area_control_error(dPtie, df, bias):
+    """Area control error ACE_i = ΔPtie_i + β_i Δf_i [pu], eq. (3.11).
+
+    Parameters
+    ----------
+    dPtie : array_like (..., n_areas)
+        Net tie-line power deviation out of each area [pu].
+    df : array_like (..., n_areas)
+        Frequency deviation of each area [Hz].
+    bias : array_like (n_areas,)
+        Frequency bias β_i [pu/Hz].
+
+    Returns
+    -------
+    ndarray (..., n_areas)
+    """
+    return np.asarray(dPtie) + np.asarray(bias) * np.asarray(df)      # (3.11)
+
+
+def _area_block(inertia_2h, damping, droop, governor_time_constant, turbine_time_constant):
+    """The governor-turbine-generator chain of one area, states ``[ΔPg, ΔPm, Δf]``.
+
+    Returns ``(A, b_control, b_power)``: ``ẋ = A x + b_control ΔPc + b_power P``, where P is
+    any power drawn from the area (ΔPL, and in the multi-area model ΔPtie), eqs. (2.11)-(2.13)
+    and (3.14)-(3.17). The one implementation of the area dynamics, used by
+    :class:`PowerSystem` and by :func:`lfc.model.machine.generator_load_model`.
+    """
+    tg, tt, m = governor_time_constant, turbine_time_constant, inertia_2h
+    A = np.array([
+        [-1 / tg, 0.0, -1 / (droop * tg)],       # governor (2.13) with droop feedback (3.8)
+        [1 / tt, -1 / tt, 0.0],                  # turbine (2.12)
+        [0.0, 1 / m, -damping / m],              # generator-load (2.11)
+    ])
+    b_control = np.array([1 / tg, 0.0, 0.0])     # ΔPc enters the governor (3.15)
+    b_power = np.array([0.0, 0.0, -1 / m])       # a load drawn from the area (3.17)
+    return A, b_control, b_power
 
 
 @dataclass(frozen=True)
 class Area:
     """Parameters of one control area (Table 3.1).
 
+    Validated on creation against :data:`PARAMETER_RANGES` (bounds stated there and here).
+
     Attributes
     ----------
     damping : float
-        Load damping D [pu/Hz], eq. (3.6).
+        Load damping D [pu/Hz], eq. (3.6), in [0, 1e4].
     inertia_2h : float
-        Inertia coefficient 2H [pu s]; the thesis tabulates 2H, not H.
+        Inertia coefficient 2H [pu s], in [1e-4, 1e4]; the thesis tabulates 2H, not H.
     droop : float
-        Speed droop R [Hz/pu], eq. (3.8).
+        Speed droop R [Hz/pu], eq. (3.8), in [1e-4, 1e4].
     governor_time_constant : float
-        Governor time constant Tg [s], eq. (3.9).
+        Governor time constant Tg [s], eq. (3.9), in [1e-4, 1e4].
     turbine_time_constant : float
-        Turbine (prime-mover) time constant Tt [s], eq. (3.7).
+        Turbine (prime-mover) time constant Tt [s], eq. (3.7), in [1e-4, 1e4].
     bias : float or None
-        Published frequency bias β [pu/Hz]. ``None`` means β = D + 1/R.
+        Published frequency bias β [pu/Hz], in (0, 1e4]. ``None`` means β = D + 1/R.
     name : str
-        Area name.
+        Area name; :class:`PowerSystem` names an unnamed area ``area<i+1>``.
     """
 
     damping: float
@@ -77,115 +134,143 @@ class Area:
     bias: float | None = None
     name: str = ""
 
+    _parameter_constraints = {
+        **{f: [PARAMETER_RANGES[f]] for f in ("damping", "inertia_2h", "droop",
+                                               "governor_time_constant",
+                                               "turbine_time_constant")},
+        "bias": [PARAMETER_RANGES["bias"], None],
+        "name": [str],
+    }
+
     def __post_init__(self):
-        _check_area(self, "Area")
+        values = validate_parameters(self._parameter_constraints,
+                                     {f: getattr(self, f) for f in self._parameter_constraints},
+                                     "Area")
+        for field, value in values.items():
+            object.__setattr__(self, field, value)
 
     @property
     def natural_bias(self) -> float:
         """Area frequency response characteristic β = D + 1/R [pu/Hz], eq. (3.22)."""
         return self.damping + 1.0 / self.droop
 
-
-def _check_area(area: Area, where: str) -> None:
-    for field in ("damping", "inertia_2h", "droop", "governor_time_constant",
-                  "turbine_time_constant"):
-        value = getattr(area, field)
-        try:
-            check_positive(value, field, allow_zero=(field == "damping"))
-        except (TypeError, ValueError) as exc:
-            raise SystemFileError(f"{where}.{field}: {exc}") from None
-    if area.bias is not None:
-        try:
-            check_positive(area.bias, "bias")
-        except (TypeError, ValueError) as exc:
-            raise SystemFileError(f"{where}.bias: {exc}") from None
+    def block(self):
+        """``(A, b_control, b_power)`` of this area's states ``[ΔPg, ΔPm, Δf]``, eqs.
+        (2.11)-(2.13); see :func:`_area_block`."""
+        return _area_block(self.inertia_2h, self.damping, self.droop,
+                           self.governor_time_constant, self.turbine_time_constant)
 
 
-def _check_ties(ties: np.ndarray, n: int, where: str) -> np.ndarray:
-    try:
-        ties = np.asarray(ties, dtype=float)
-    except (TypeError, ValueError):
-        raise SystemFileError(f"{where}: must be a numeric matrix") from None
-    if ties.shape != (n, n):
-        raise SystemFileError(
-            f"{where}: must be a square {n}x{n} matrix (one row per area); got shape "
-            f"{ties.shape}"
-        )
-    if not np.all(np.isfinite(ties)):
-        raise SystemFileError(f"{where}: contains NaN or inf")
-    if np.any(ties < 0):
-        i, j = np.argwhere(ties < 0)[0]
-        raise SystemFileError(
-            f"{where}[{i}][{j}]: synchronising coefficients must be >= 0; got {ties[i, j]}"
-        )
-    if np.any(np.diag(ties) != 0):
-        i = int(np.flatnonzero(np.diag(ties))[0])
-        raise SystemFileError(
-            f"{where}[{i}][{i}]: an area cannot be tied to itself; the diagonal must be 0"
-        )
-    if not np.allclose(ties, ties.T, rtol=0, atol=1e-12):
-        i, j = np.argwhere(~np.isclose(ties, ties.T, rtol=0, atol=1e-12))[0]
-        raise SystemFileError(
-            f"{where}: must be symmetric (T_ij = T_ji); entry [{i}][{j}] = {ties[i, j]} "
-            f"but [{j}][{i}] = {ties[j, i]}"
-        )
-    return ties
+_AREA_FIELDS = ("name", "damping", "inertia_2h", "droop", "governor_time_constant",
+                "turbine_time_constant", "bias")
+
+
+def _tie_matrix_problem(ties: np.ndarray) -> tuple[str, str] | None:
+    """Why a square matrix of tie-line coefficients is not a valid one: ``(entry, reason)``,
+    or None.
+
+    T_ij must be symmetric (T_ij = T_ji, the same line seen from both ends) with a zero
+    diagonal (an area is not tied to itself); the entries' range is checked by the caller.
+    """
+    n = ties.shape[0]
+    for i in range(n):
+        if ties[i, i] != 0:
+            return (f"[{i}][{i}]", f"must be 0 (an area cannot be tied to itself), got "
+                                   f"{ties[i, i]:g}")
+    for i in range(n):
+        for j in range(i + 1, n):
+            if abs(ties[i, j] - ties[j, i]) > 1e-12:
+                return (f"[{i}][{j}]", f"must equal [{j}][{i}] (symmetric, T_ij = T_ji), got "
+                                       f"{ties[i, j]:g} and {ties[j, i]:g}")
+    return None
+
+
+def _names_problem(names) -> str | None:
+    seen = set()
+    for i, name in enumerate(names):
+        if name in seen:
+            return f"area[{i}].name {name!r} is used twice; area names must be unique"
+        seen.add(name)
+    return None
 
 
 class PowerSystem:
     """An interconnected N-area power system, eqs. (3.10)-(3.17) generalised to N areas.
 
-    Build it with :func:`load_system` from a TOML file or with :meth:`from_areas`.
+    Build it with :func:`load_system` from a TOML file or with :meth:`from_areas`. Every
+    argument is validated before any computation (one line naming the parameter):
 
     Parameters
     ----------
     areas : sequence of Area
-        The control areas.
+        The control areas, at least one, with distinct names (unnamed areas are named
+        ``area1``, ``area2``, ...).
     tie_coefficients : array_like (n_areas, n_areas)
-        Symmetric tie-line synchronising coefficients T_ij [pu/Hz] with zero diagonal.
+        Symmetric tie-line synchronising coefficients T_ij [pu/Hz] with zero diagonal, every
+        entry in [0, 1e4]. Strings are refused.
     tie_line_scale : float, default 2π
-        Factor in front of T_ij in (3.10). The thesis writes 2π·T_ij; the inter-area modes
-        change completely without it.
+        Factor in front of T_ij in (3.10), in (0, 1e4]. The thesis writes 2π·T_ij; the
+        inter-area modes change completely without it.
     ace_bias : {"published", "natural"}, default "published"
-        Which β the area control error (3.11) uses: the published Table 3.1 values, or
-        D + 1/R. The physics always uses D and R.
+        Which β the area control error (3.11) uses: the published Table 3.1 values (every
+        area then needs a ``bias``), or D + 1/R. The physics always uses D and R.
     nominal_frequency : float, default 50
-        Nominal frequency f0 [Hz], used only for reporting.
+        Nominal frequency f0 [Hz] in [1, 1e4], used only for reporting.
     name : str
         System name.
+    source : str
+        Where the parameters came from (a file path, or "code").
     """
+
+    _parameter_constraints = {
+        "areas": [tuple],
+        "tie_coefficients": [Array(("n_areas", "n_areas"),
+                                   element=PARAMETER_RANGES["tie_coefficient"])],
+        "tie_line_scale": [PARAMETER_RANGES["tie_line_scale"]],
+        "ace_bias": [StrOptions({"published", "natural"})],
+        "nominal_frequency": [PARAMETER_RANGES["nominal_frequency"]],
+        "name": [str],
+        "source": [str],
+    }
 
     def __init__(self, areas, tie_coefficients, *, tie_line_scale: float = 2 * math.pi,
                  ace_bias: str = "published", nominal_frequency: float = 50.0,
                  name: str = "power system", source: str = "code"):
+        owner = "PowerSystem"
+        if isinstance(areas, (str, bytes)) or not hasattr(areas, "__iter__"):
+            require(False, "areas", owner, "a sequence of lfc.Area", areas)
         areas = tuple(areas)
-        if len(areas) < 1:
-            raise SystemFileError(f"{source}: area: at least one area is required")
+        require(len(areas) >= 1, "areas", owner, "a sequence of at least one lfc.Area", areas)
         for i, area in enumerate(areas):
-            if not isinstance(area, Area):
-                raise TypeError(f"{source}: area[{i}] must be an lfc.Area, got {type(area)}")
-            _check_area(area, f"{source}: area[{i}]")
+            require(isinstance(area, Area), "areas", owner,
+                    f"a sequence of lfc.Area (areas[{i}] is not)", area)
+        areas = tuple(a if a.name else replace(a, name=f"area{i + 1}")
+                      for i, a in enumerate(areas))
+        v = validate_parameters(
+            self._parameter_constraints,
+            dict(areas=areas, tie_coefficients=tie_coefficients, tie_line_scale=tie_line_scale,
+                 ace_bias=ace_bias, nominal_frequency=nominal_frequency, name=name,
+                 source=source),
+            owner, dims={"n_areas": len(areas)})
+        problem = _names_problem([a.name for a in areas])
+        require(problem is None, "areas", owner, f"areas with distinct names ({problem})",
+                [a.name for a in areas])
+        problem = _tie_matrix_problem(v["tie_coefficients"])
+        require(problem is None, "tie_coefficients", owner,
+                "a valid tie-line matrix (entry {} {})".format(*(problem or ("", ""))),
+                v["tie_coefficients"])
+        missing = [i for i, a in enumerate(areas) if a.bias is None]
+        require(v["ace_bias"] == "natural" or not missing, "ace_bias", owner,
+                f"'natural' when an area has no published bias (area[{missing[0] if missing else 0}]"
+                ".bias is None)", ace_bias)
         self.areas = areas
-        self.tie_coefficients = _check_ties(tie_coefficients, len(areas),
-                                            f"{source}: tie_lines.coefficients")
+        self.tie_coefficients = v["tie_coefficients"]
         self.tie_coefficients.setflags(write=False)
-        try:
-            self.tie_line_scale = check_positive(tie_line_scale, "tie_line_scale")
-        except (TypeError, ValueError) as exc:
-            raise SystemFileError(f"{source}: {exc}") from None
-        if ace_bias not in ("published", "natural"):
-            raise SystemFileError(
-                f"{source}: ace_bias must be 'published' or 'natural'; got {ace_bias!r}"
-            )
-        if ace_bias == "published" and any(a.bias is None for a in areas):
-            i = next(i for i, a in enumerate(areas) if a.bias is None)
-            raise SystemFileError(
-                f"{source}: area[{i}].bias is missing but ace_bias = 'published'"
-            )
-        self.ace_bias = ace_bias
-        self.nominal_frequency = check_positive(nominal_frequency, "nominal_frequency")
-        self.name = name
-        self.source = source
+        self.tie_line_scale = v["tie_line_scale"]
+        self.ace_bias = v["ace_bias"]
+        self.nominal_frequency = v["nominal_frequency"]
+        self.name = v["name"]
+        self.source = v["source"]
         self._matrices = None
 
     # -- construction ------------------------------------------------------------------------
@@ -204,14 +289,16 @@ class PowerSystem:
         Each keyword is an Area field and its value a sequence with one entry per area,
         e.g. ``governor_time_constant=[0.09, 0.05, 0.08]``.
         """
+        owner = "PowerSystem.with_areas"
         areas = list(self.areas)
         for field, values in changes.items():
-            if field not in _AREA_FIELDS:
-                raise ValueError(f"unknown area field {field!r}; expected one of "
-                                 f"{sorted(_AREA_FIELDS)}")
-            if len(values) != self.n_areas:
-                raise ValueError(f"'{field}' needs {self.n_areas} values, got {len(values)}")
-            areas = [replace(a, **{field: v}) for a, v in zip(areas, values)]
+            require(field in _AREA_FIELDS, field, owner,
+                    f"an Area field, one of {sorted(_AREA_FIELDS)}", values)
+            values = validate_parameters({field: [list, tuple, np.ndarray]}, {field: values},
+                                         owner)[field]
+            require(len(values) == self.n_areas, field, owner,
+                    f"a sequence of {self.n_areas} values (one per area)", values)
+            areas = [replace(a, **{field: v}) for a, v in zip(areas, values)]   # Area validates
         return PowerSystem(areas, self.tie_coefficients, tie_line_scale=self.tie_line_scale,
                            ace_bias=self.ace_bias, nominal_frequency=self.nominal_frequency,
                            name=self.name + " (modified)", source=self.source)
@@ -258,31 +345,25 @@ class PowerSystem:
 
     def _build_matrices(self):
         n = self.n_areas
-        tg, tt = self.parameter("governor_time_constant"), self.parameter("turbine_time_constant")
-        m, d, r = self.parameter("inertia_2h"), self.parameter("damping"), self.parameter("droop")
         ties = self.tie_line_scale * self.tie_coefficients
         A = np.zeros((4 * n, 4 * n))
         Bc = np.zeros((4 * n, n))
         Bl = np.zeros((4 * n, n))
-        for i in range(n):
-            g, p, f, e = 4 * i, 4 * i + 1, 4 * i + 2, 4 * i + 3
-            A[g, g] = -1 / tg[i]                     # (2.13)
-            A[g, f] = -1 / (r[i] * tg[i])            # droop feedback (3.8)
-            A[p, g] = 1 / tt[i]                      # (2.12)
-            A[p, p] = -1 / tt[i]
-            A[f, p] = 1 / m[i]                       # (2.11)
-            A[f, f] = -d[i] / m[i]
-            A[f, e] = -1 / m[i]                      # tie-line export loads the area (3.14)
-            A[e, f] = ties[i].sum()                  # 2π Σ_j T_ij Δf_i (3.10)
+        for i, area in enumerate(self.areas):
+            a3, b_control, b_power = area.block()        # (2.11)-(2.13), (3.15), (3.17)
+            g, f, e = 4 * i, 4 * i + 2, 4 * i + 3
+            A[g:g + 3, g:g + 3] = a3
+            A[g:g + 3, e] = b_power                      # tie-line export loads the area (3.14)
+            A[e, f] = ties[i].sum()                      # 2π Σ_j T_ij Δf_i (3.10)
             for j in range(n):
                 if j != i:
-                    A[e, 4 * j + 2] = -ties[i, j]    # −2π T_ij Δf_j (3.10)
-            Bc[g, i] = 1 / tg[i]                     # (3.15)
-            Bl[f, i] = -1 / m[i]                     # (3.17)
+                    A[e, 4 * j + 2] = -ties[i, j]        # −2π T_ij Δf_j (3.10)
+            Bc[g:g + 3, i] = b_control
+            Bl[g:g + 3, i] = b_power
         beta = self.bias
         C = np.zeros((4 * n, 4 * n))
         for i in range(n):
-            C[i, 4 * i + 3] = 1.0                    # ACE = ΔPtie + β Δf (3.11)
+            C[i, 4 * i + 3] = 1.0                        # ACE = ΔPtie + β Δf (3.11)
             C[i, 4 * i + 2] = beta[i]
             C[n + i, 4 * i + 2] = 1.0
             C[2 * n + i, 4 * i + 3] = 1.0
@@ -314,22 +395,18 @@ class PowerSystem:
         (:attr:`lfc.control.Measurement.neighbour_df`); outputs ``[ACE, Δf, ΔPtie, ΔPm]``.
         """
         n = self.n_areas
-        if not (isinstance(i, (int, np.integer)) and 0 <= i < n):
-            raise ValueError(f"The 'i' parameter of area_model must be an area index in "
-                             f"[0, {n - 1}]. Got {i!r} instead.")
-        a = self.areas[i]
-        tg, tt, m = a.governor_time_constant, a.turbine_time_constant, a.inertia_2h
+        i = validate_parameters({"i": [Interval(numbers.Integral, 0, n - 1, closed="both")]},
+                                {"i": i}, "PowerSystem.area_model")["i"]
+        a3, b_control, b_power = self.areas[i].block()
         s = self.tie_line_scale
-        A = np.array([
-            [-1 / tg, 0, -1 / (a.droop * tg), 0],
-            [1 / tt, -1 / tt, 0, 0],
-            [0, 1 / m, -a.damping / m, -1 / m],
-            [0, 0, s * self.tie_coefficients[i].sum(), 0],
-        ])                                                   # (3.14)
-        B = np.array([[1 / tg, 0, 0],                        # (3.15)
-                      [0, 0, 0],
-                      [0, -1 / m, 0],                        # (3.17), ΔPL column
-                      [0, 0, -s]])                           # (3.17), Δv column
+        A = np.zeros((4, 4))
+        A[:3, :3] = a3
+        A[:3, 3] = b_power                                   # (3.14)
+        A[3, 2] = s * self.tie_coefficients[i].sum()
+        B = np.zeros((4, 3))
+        B[:3, 0] = b_control                                 # (3.15)
+        B[:3, 1] = b_power                                   # (3.17), ΔPL column
+        B[3, 2] = -s                                         # (3.17), Δv column
         beta = self.bias[i]
         C = np.array([[0, 0, beta, 1],                       # (3.16)
                       [0, 0, 1, 0],
@@ -359,74 +436,120 @@ class PowerSystem:
         -------
         dict with keys ``df``, ``dPm``, ``dPg``, ``dPtie``, ``ace`` (each (n_areas,)).
         """
-        load = np.asarray(load, dtype=float).reshape(-1)
-        if load.shape != (self.n_areas,):
-            raise ValueError(f"The 'load' parameter of steady_state must have {self.n_areas} "
-                             f"entries. Got {load.shape} instead.")
+        load = validate_parameters({"load": [Array(("n_areas",))]}, {"load": load},
+                                   "PowerSystem.steady_state",
+                                   dims={"n_areas": self.n_areas})["load"]
         d, r = self.parameter("damping"), self.parameter("droop")
         df = -load.sum() / (d + 1 / r).sum()
         dpm = -df / r
         dptie = dpm - load - d * df
         return {"df": np.full(self.n_areas, df), "dPm": dpm, "dPg": dpm.copy(),
-                "dPtie": dptie, "ace": dptie + self.bias * df}
+                "dPtie": dptie, "ace": self.area_control_error(dptie, np.full(self.n_areas, df))}
+
+    def area_control_error(self, dPtie, df) -> np.ndarray:
+        """ACE of every area with this system's β (:attr:`bias`), eq. (3.11); see
+        :func:`area_control_error`. Shapes (..., n_areas)."""
+        return area_control_error(dPtie, df, self.bias)
 
     def __repr__(self) -> str:
         return f"PowerSystem(name={self.name!r}, n_areas={self.n_areas}, ace_bias={self.ace_bias!r})"
 
 
+@functools.lru_cache(maxsize=1)
+def _file_schema():
+    """pydantic models of a system file, built from :data:`PARAMETER_RANGES` (one table)."""
+    from typing import Literal, Union
+
+    from pydantic import BaseModel, ConfigDict, Field, model_validator
+
+    strict = ConfigDict(extra="forbid", strict=True)
+    R = {k: v.file_type() for k, v in PARAMETER_RANGES.items()}
+
+    class AreaFile(BaseModel):
+        model_config = strict
+        name: str | None = None
+        damping: R["damping"]
+        inertia_2h: R["inertia_2h"]
+        droop: R["droop"]
+        governor_time_constant: R["governor_time_constant"]
+        turbine_time_constant: R["turbine_time_constant"]
+        bias: R["bias"] | None = None
+
+    class TieLinesFile(BaseModel):
+        model_config = strict
+        unit: str | None = None
+        coefficients: list[list[R["tie_coefficient"]]]
+
+    class SystemFile(BaseModel):
+        model_config = strict
+        name: str
+        source: str | None = None
+        description: str | None = None
+        nominal_frequency: R["nominal_frequency"] = 50.0
+        tie_line_scale: Union[Literal["2pi"], R["tie_line_scale"]] = "2pi"
+        ace_bias: Literal["published", "natural"] = "published"
+        units: dict[str, str] = Field(default_factory=dict)
+        area: list[AreaFile] = Field(min_length=1)
+        tie_lines: TieLinesFile
+
+        @model_validator(mode="after")
+        def _relations(self):
+            n = len(self.area)
+            names = [a.name or f"area{i + 1}" for i, a in enumerate(self.area)]
+            problem = _names_problem(names)
+            if problem:
+                raise ValueError(problem)
+            rows = self.tie_lines.coefficients
+            if len(rows) != n or any(len(r) != n for r in rows):
+                raise ValueError(f"tie_lines.coefficients: must be a square {n}x{n} matrix "
+                                 f"(one row per area), got {len(rows)} rows of lengths "
+                                 f"{[len(r) for r in rows]}")
+            problem = _tie_matrix_problem(np.array(rows, dtype=float))
+            if problem:
+                raise ValueError(f"tie_lines.coefficients{problem[0]}: {problem[1]}")
+            if self.ace_bias == "published":
+                for i, a in enumerate(self.area):
+                    if a.bias is None:
+                        raise ValueError(f"area[{i}].bias: missing field, needed because "
+                                         "ace_bias = 'published'")
+            return self
+
+    return SystemFile
+
+
 def load_system(path) -> PowerSystem:
     """Load an N-area power system from a TOML parameter file (e.g. Table 3.1).
 
-    The file has top-level ``name``, optional ``source``, ``nominal_frequency`` [Hz],
-    ``tie_line_scale`` (a number or the string ``"2pi"``), ``ace_bias``
-    (``"published"``|``"natural"``), one ``[[area]]`` table per area with the fields of
-    :class:`Area`, and ``[tie_lines] coefficients`` as a symmetric N×N matrix [pu/Hz].
-    Validation happens before any computation; each error names the file and field.
+    The file has top-level ``name``, optional ``source``, ``description``, ``units``,
+    ``nominal_frequency`` [Hz] in [1, 1e4], ``tie_line_scale`` (a number in (0, 1e4] or the
+    string ``"2pi"``), ``ace_bias`` (``"published"``|``"natural"``), one ``[[area]]`` table
+    per area with the fields of :class:`Area` in the ranges of :data:`PARAMETER_RANGES`
+    (names distinct), and ``[tie_lines] coefficients`` as a symmetric N×N matrix [pu/Hz]
+    with zero diagonal. Numbers must be TOML numbers (``"50"`` is refused), unknown keys
+    are refused.
+
+    Parameters
+    ----------
+    path : str or path-like
+        The file. Anything else (e.g. the int 0, which ``open`` would take as standard
+        input) is refused.
+
+    Raises
+    ------
+    SystemFileError
+        One line naming the file and the field, before any computation, for a file that is
+        missing, a directory, not UTF-8, not TOML, or has a bad field.
     """
     data, src = read_toml(path, SystemFileError)
-    unknown = sorted(set(data) - _TOP_FIELDS)
-    if unknown:
-        raise SystemFileError(f"{src}: unknown key {unknown[0]!r}; expected one of "
-                              f"{sorted(_TOP_FIELDS)}")
-    for key in ("name", "area", "tie_lines"):
-        if key not in data:
-            raise SystemFileError(f"{src}: missing field {key!r}")
-    raw_areas = data["area"]
-    if not isinstance(raw_areas, list) or not raw_areas:
-        raise SystemFileError(f"{src}: area: expected one or more [[area]] tables")
-    areas = []
-    required = [f for f in _AREA_FIELDS if f not in ("name", "bias")]
-    for i, raw in enumerate(raw_areas):
-        where = f"{src}: area[{i}]"
-        bad = sorted(set(raw) - set(_AREA_FIELDS))
-        if bad:
-            raise SystemFileError(f"{where}: unknown key {bad[0]!r}; expected one of "
-                                  f"{sorted(_AREA_FIELDS)}")
-        for f in required:
-            if f not in raw:
-                raise SystemFileError(f"{where}.{f}: missing field ({_AREA_FIELDS[f]})")
-        for f, v in raw.items():
-            if f != "name" and (isinstance(v, bool) or not isinstance(v, (int, float))):
-                raise SystemFileError(f"{where}.{f}: must be a number; got {v!r}")
-        try:
-            area = Area(**{**raw, "name": str(raw.get("name", f"area{i + 1}"))})
-        except SystemFileError as exc:   # name the file and the area, not just "Area"
-            raise SystemFileError(where + str(exc)[len("Area"):]) from None
-        areas.append(area)
-    ties = data["tie_lines"]
-    if not isinstance(ties, dict) or "coefficients" not in ties:
-        raise SystemFileError(f"{src}: tie_lines.coefficients: missing field")
-    bad = sorted(set(ties) - {"coefficients", "unit"})
-    if bad:
-        raise SystemFileError(f"{src}: tie_lines: unknown key {bad[0]!r}")
-    scale = data.get("tie_line_scale", "2pi")
-    if scale == "2pi":
-        scale = 2 * math.pi
-    elif isinstance(scale, bool) or not isinstance(scale, (int, float)):
-        raise SystemFileError(f"{src}: tie_line_scale: must be a number or '2pi'; got {scale!r}")
-    return PowerSystem(
-        areas, ties["coefficients"], tie_line_scale=scale,
-        ace_bias=data.get("ace_bias", "published"),
-        nominal_frequency=data.get("nominal_frequency", 50.0),
-        name=str(data["name"]), source=src,
-    )
+    spec = validate_file(_file_schema(), data, src, SystemFileError)
+    areas = [Area(damping=a.damping, inertia_2h=a.inertia_2h, droop=a.droop,
+                  governor_time_constant=a.governor_time_constant,
+                  turbine_time_constant=a.turbine_time_constant, bias=a.bias,
+                  name=a.name or f"area{i + 1}") for i, a in enumerate(spec.area)]
+    scale = 2 * math.pi if spec.tie_line_scale == "2pi" else spec.tie_line_scale
+    try:
+        return PowerSystem(areas, spec.tie_lines.coefficients, tie_line_scale=scale,
+                           ace_bias=spec.ace_bias, nominal_frequency=spec.nominal_frequency,
+                           name=spec.name, source=src)
+    except ValueError as exc:      # the schema and the API share their ranges; keep the file
+        raise SystemFileError(f"{src}: {exc}") from None

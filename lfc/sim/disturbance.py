@@ -10,9 +10,24 @@ from __future__ import annotations
 
 import numpy as np
 
-from .._validation import check_array, check_int, check_positive, check_real
+from numbers import Integral, Real
 
-__all__ = ["Disturbance", "Step", "Sequence", "Noise", "Zero", "step", "sequence", "noise"]
+from .._validation import Array, Interval, StrOptions, require, validate_parameters
+
+__all__ = ["Disturbance", "Step", "Sequence", "Noise", "Zero", "step", "sequence", "noise",
+           "MAX_NOISE_INTERVALS"]
+
+_TIME = Interval(Real, None, None, closed="neither")        # a finite time [s]
+_N_AREAS = Interval(Integral, 1, None, closed="left")
+
+#: Most hold intervals a :class:`Noise` draws at once (10^7 intervals, 240 MB for 3 areas):
+#: sampling further (a huge time or a tiny hold time) is refused before allocating.
+MAX_NOISE_INTERVALS = 10**7
+
+
+def _times(t, owner: str) -> np.ndarray:
+    """Sample times as a finite 1-D float array, or one line naming ``t``."""
+    return validate_parameters({"t": [Array(scalar=True)]}, {"t": t}, owner)["t"].reshape(-1)
 
 
 class Disturbance:
@@ -46,9 +61,9 @@ class Sum(Disturbance):
     """Sum of two disturbances on the same areas."""
 
     def __init__(self, left: Disturbance, right: Disturbance):
-        if left.n_areas != right.n_areas:
-            raise ValueError(f"cannot add disturbances for {left.n_areas} and "
-                             f"{right.n_areas} areas")
+        require(left.n_areas == right.n_areas, "right", "Disturbance.__add__",
+                f"a disturbance for {left.n_areas} areas like the left one (cannot add "
+                f"disturbances for {left.n_areas} and {right.n_areas} areas)", right)
         self.left, self.right, self.n_areas = left, right, left.n_areas
 
     def sample(self, t) -> np.ndarray:
@@ -65,8 +80,11 @@ class Sum(Disturbance):
 class Zero(Disturbance):
     """No load change."""
 
+    _parameter_constraints = {"n_areas": [_N_AREAS]}
+
     def __init__(self, n_areas: int):
-        self.n_areas = check_int(n_areas, "n_areas", 1, "Zero")
+        self.n_areas = validate_parameters(self._parameter_constraints, {"n_areas": n_areas},
+                                           "Zero")["n_areas"]
 
     def sample(self, t) -> np.ndarray:
         return np.zeros((np.size(t), self.n_areas))
@@ -80,19 +98,25 @@ class Step(Disturbance):
 
     Parameters
     ----------
-    amplitudes : array_like (n_areas,)
-        Step size per area [pu].
+    amplitudes : float or array_like (n_areas,)
+        Step size per area [pu], finite (NaN, inf and strings are refused).
     t0 : float, default 0
-        Step time [s].
+        Step time [s], finite.
     """
 
+    _parameter_constraints = {"amplitudes": [Array((None,), scalar=True)], "t0": [_TIME]}
+
     def __init__(self, amplitudes, t0: float = 0.0):
-        self.amplitudes = check_array(np.atleast_1d(amplitudes), "amplitudes", (None,), "step")
-        self.t0 = check_real(t0, "t0", "step")
+        v = validate_parameters(self._parameter_constraints,
+                                {"amplitudes": amplitudes, "t0": t0},
+                                "step")
+        require(len(v["amplitudes"]) >= 1, "amplitudes", "step", "one value per area",
+                amplitudes)
+        self.amplitudes, self.t0 = v["amplitudes"], v["t0"]
         self.n_areas = len(self.amplitudes)
 
     def sample(self, t) -> np.ndarray:
-        t = np.asarray(t, dtype=float).reshape(-1)
+        t = _times(t, "step.sample")
         return np.where((t >= self.t0)[:, None], self.amplitudes[None, :], 0.0)
 
     def describe(self) -> str:
@@ -106,23 +130,32 @@ class Sequence(Disturbance):
     Parameters
     ----------
     table : array_like (n_segments, n_areas)
-        ΔPL of each area during each segment [pu]. Table 3.6 prints areas as rows; pass
-        its transpose.
+        ΔPL of each area during each segment [pu], finite. Table 3.6 prints areas as rows;
+        pass its transpose. A 1-D table is one segment.
     period : float
-        Duration of each segment [s] (60 s in Table 3.6).
+        Duration of each segment [s] (60 s in Table 3.6), in [1e-6, 1e9].
     t0 : float, default 0
-        Start of the first segment. After the last segment the last row is held.
+        Start of the first segment, finite. After the last segment the last row is held.
     """
 
+    _parameter_constraints = {"table": [Array((None, None), scalar=True)],
+                              "period": [Interval(Real, 1e-6, 1e9, closed="both")],
+                              "t0": [_TIME]}
+
     def __init__(self, table, period: float, t0: float = 0.0):
-        self.table = check_array(np.atleast_2d(table), "table", (None, None), "sequence")
-        self.period = check_positive(period, "period", "sequence")
-        self.t0 = check_real(t0, "t0", "sequence")
+        if np.ndim(table) == 1 and not isinstance(table, str):
+            table = [table]
+        v = validate_parameters(self._parameter_constraints,
+                                {"table": table, "period": period, "t0": t0}, "sequence")
+        require(v["table"].size >= 1, "table", "sequence",
+                "a non-empty array (n_segments, n_areas)", table)
+        self.table, self.period, self.t0 = v["table"], v["period"], v["t0"]
         self.n_areas = self.table.shape[1]
 
     def sample(self, t) -> np.ndarray:
-        t = np.asarray(t, dtype=float).reshape(-1)
-        index = np.floor((t - self.t0) / self.period + 1e-9).astype(int)
+        t = _times(t, "sequence.sample")
+        index = np.floor(np.clip((t - self.t0) / self.period, -1.0, len(self.table)) + 1e-9)
+        index = index.astype(int)
         out = self.table[np.clip(index, 0, len(self.table) - 1)]
         out[t < self.t0] = 0.0
         return out
@@ -145,37 +178,49 @@ class Noise(Disturbance):
     Parameters
     ----------
     max_amplitude : float or array_like (n_areas,)
-        Bound of the noise per area [pu] ("maximum 0.1 pu", Sec. 4.5).
+        Bound of the noise per area [pu] ("maximum 0.1 pu", Sec. 4.5), finite, >= 0.
     seed : int
-        Random seed.
+        Random seed, >= 0.
     n_areas : int
-        Number of areas.
+        Number of areas, >= 1.
     hold_time : float, default 0.1
-        Zero-order hold of each draw [s].
+        Zero-order hold of each draw [s], in [1e-6, 1e9].
     t0 : float, default 0
-        Start time of the noise.
+        Start time of the noise, finite.
     distribution : {"uniform", "gaussian"}
+
+    Sampling more than :data:`MAX_NOISE_INTERVALS` hold intervals raises ``ValueError``
+    before allocating.
     """
+
+    _parameter_constraints = {
+        "max_amplitude": [Array(("n_areas",), scalar=True,
+                                element=Interval(Real, 0, None, closed="left"))],
+        "seed": [Interval(Integral, 0, None, closed="left")],
+        "n_areas": [_N_AREAS],
+        "hold_time": [Interval(Real, 1e-6, 1e9, closed="both")],
+        "t0": [_TIME],
+        "distribution": [StrOptions({"uniform", "gaussian"})],
+    }
 
     def __init__(self, max_amplitude, seed: int, n_areas: int, hold_time: float = 0.1,
                  t0: float = 0.0, distribution: str = "uniform"):
-        self.n_areas = check_int(n_areas, "n_areas", 1, "noise")
-        amp = check_array(np.broadcast_to(np.asarray(max_amplitude, dtype=float),
-                                          (self.n_areas,)), "max_amplitude", None, "noise")
-        if np.any(amp < 0):
-            raise ValueError("The 'max_amplitude' parameter of noise must be >= 0. "
-                             f"Got {amp} instead.")
-        self.max_amplitude = amp
-        self.seed = check_int(seed, "seed", 0, "noise")
-        self.hold_time = check_positive(hold_time, "hold_time", "noise")
-        self.t0 = check_real(t0, "t0", "noise")
-        if distribution not in ("uniform", "gaussian"):
-            raise ValueError("The 'distribution' parameter of noise must be 'uniform' or "
-                             f"'gaussian'. Got {distribution!r} instead.")
-        self.distribution = distribution
+        n = validate_parameters(self._parameter_constraints, {"n_areas": n_areas},
+                                "noise")["n_areas"]
+        v = validate_parameters(self._parameter_constraints,
+                                dict(max_amplitude=max_amplitude, seed=seed, hold_time=hold_time,
+                                     t0=t0, distribution=distribution),
+                                "noise", dims={"n_areas": n})
+        self.n_areas = n
+        self.max_amplitude = v["max_amplitude"]
+        self.seed, self.hold_time, self.t0 = v["seed"], v["hold_time"], v["t0"]
+        self.distribution = v["distribution"]
         self._cache = np.zeros((0, self.n_areas))
 
     def _draws(self, count: int) -> np.ndarray:
+        require(count <= MAX_NOISE_INTERVALS, "t", "noise.sample",
+                f"at most {MAX_NOISE_INTERVALS} hold intervals of {self.hold_time:g} s after "
+                f"t0 = {self.t0:g} s", f"{count} intervals")
         if count > len(self._cache):
             rng = np.random.default_rng(self.seed)
             if self.distribution == "uniform":
@@ -186,8 +231,12 @@ class Noise(Disturbance):
         return self._cache[:count]
 
     def sample(self, t) -> np.ndarray:
-        t = np.asarray(t, dtype=float).reshape(-1)
-        index = np.floor((t - self.t0) / self.hold_time + 1e-9).astype(int)
+        t = _times(t, "noise.sample")
+        index = np.floor((t - self.t0) / self.hold_time + 1e-9)
+        require(np.all(index < MAX_NOISE_INTERVALS), "t", "noise.sample",
+                f"at most {MAX_NOISE_INTERVALS} hold intervals of {self.hold_time:g} s after "
+                f"t0 = {self.t0:g} s", t.max(initial=self.t0))
+        index = index.astype(int)
         active = index >= 0
         out = np.zeros((len(t), self.n_areas))
         if np.any(active):

@@ -47,7 +47,7 @@ class Series:
             )
 
 
-@dataclass
+@dataclass(repr=False)
 class Trace:
     """Signals of one simulation run: the states and outputs of (3.12)-(3.13) over time.
 
@@ -80,6 +80,18 @@ class Trace:
     def n_areas(self) -> int:
         """Number of areas."""
         return self.df.shape[1]
+
+    def __repr__(self) -> str:
+        """A one-line summary: areas, steps, time span, controller, extras; no arrays."""
+        t = np.asarray(self.t)
+        span = f"t = {t[0]:g}..{t[-1]:g} s" if t.size else "empty"
+        controller = self.metadata.get("controller", "?")
+        text = (f"Trace({self.n_areas} areas, {t.size} steps, {span}, "
+                f"controller={str(controller)!r}")
+        if self.extras:
+            text += f", extras={sorted(self.extras)}"
+        text = " ".join((text + ")").split())
+        return text if len(text) <= 200 else text[:196] + "...)"
 
     def signal(self, name: str) -> np.ndarray:
         """The per-area signal ``name`` (one of :data:`SIGNALS`), shape (n_steps, n_areas)."""
