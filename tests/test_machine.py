@@ -386,3 +386,15 @@ def test_pq_circle_returns_named_tuple():
     assert isinstance(circle, PQCircle)
     p0, q0, r0 = circle
     assert r0 > 0 and p0 < 0  # δ < 90°: centre left of the Q axis
+
+
+def test_generator_load_model_is_the_area_block_of_a_single_area():
+    """Chapter 2's model equals the multi-area model of one isolated area (no tie line)."""
+    import lfc
+
+    area = lfc.Area(**GOOD_GLM, bias=0.35)
+    one = lfc.PowerSystem([area], [[0.0]])
+    A, Bc, Bl, _ = one.matrices()
+    glm = generator_load_model(**GOOD_GLM)
+    np.testing.assert_array_equal(np.asarray(glm.A), A[:3, :3])
+    np.testing.assert_array_equal(np.asarray(glm.B), np.column_stack([Bl[:3, 0], Bc[:3, 0]]))

@@ -8,6 +8,7 @@ import pytest
 import lfc
 from lfc.control import (MPC, Constraints, LaguerreMPC, augment_incremental,
                          discretise_area_models, prediction_matrices)
+from lfc.control.mpc import _centralised_model
 from lfc.model import zoh
 
 from closed_loop import check_stable, closed_loop_matrix, assert_offset_free
@@ -83,13 +84,21 @@ def test_unconstrained_gain_is_least_squares_solution(three_area):
 
 
 def test_area_models_match_python_control_c2d(three_area):
-    """ZOH discretisation of the local model against lfc's own Van Loan discretisation."""
+    """lfc.model.zoh (used by the MPC) against python-control's c2d: bit-identical matrices
+    (both are the Van Loan block exponential through scipy.linalg.expm)."""
+    import control
+
     for i, (A, B, C) in enumerate(discretise_area_models(three_area, 0.1)):
-        m = three_area.area_model(i)
-        Ad, Bd = zoh(np.asarray(m.A), np.asarray(m.B), 0.1)
-        np.testing.assert_allclose(A, Ad, atol=1e-12)
-        np.testing.assert_allclose(B, Bd[:, :1], atol=1e-12)
-        np.testing.assert_allclose(C, np.asarray(m.C)[:1], atol=0)
+        ref = control.c2d(three_area.area_model(i), 0.1, method="zoh")
+        np.testing.assert_array_equal(A, ref.A)
+        np.testing.assert_array_equal(B, ref.B[:, :1])
+        np.testing.assert_array_equal(C, ref.C[:1])
+    A, Bc, _, C = three_area.matrices()
+    ref = control.c2d(control.ss(A, Bc, C[:3], np.zeros((3, 3))), 0.1, method="zoh")
+    (Ad, Bd, Cd), = _centralised_model(three_area, 0.1)
+    np.testing.assert_array_equal(Ad, ref.A)
+    np.testing.assert_array_equal(Bd, ref.B)
+    np.testing.assert_array_equal(Cd, ref.C)
 
 
 @pytest.mark.parametrize("decentralised", [True, False])

@@ -6,6 +6,8 @@ import os
 import numpy as np
 import pytest
 
+import lfc
+from lfc.control import PI
 from lfc.sim.rerun import SIGNAL_ENTITIES, read_rrd, read_rrd_metadata, write_rrd
 from lfc.sim import SIGNALS, Series, Trace
 
@@ -132,3 +134,12 @@ def test_rejects_non_trace(tmp_path):
 def test_every_trace_signal_has_a_rerun_entity():
     # A signal added to Trace must also be recorded; the two tables must not drift apart.
     assert set(SIGNAL_ENTITIES) == set(SIGNALS)
+
+
+def test_trace_repr_is_a_short_summary(three_area):
+    trace = lfc.simulate(three_area, PI(three_area), lfc.disturbance.step([0.1, 0, 0]),
+                         t_end=2.0)
+    text = repr(trace)
+    assert text == ("Trace(3 areas, 201 steps, t = 0..2 s, "
+                    f"controller={trace.metadata['controller']!r})")
+    assert "array" not in text and "\n" not in text

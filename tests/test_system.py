@@ -178,3 +178,30 @@ def test_area_validated_on_creation():
                                          r"\[0.0001, 10000\]\. Got 0.0 instead\."):
         lfc.Area(damping=0.01, inertia_2h=0.2, droop=0.0, governor_time_constant=0.1,
                  turbine_time_constant=0.3)
+
+
+def test_area_control_error_is_the_one_definition(three_area):
+    """(3.11) by hand against the function, the system method and the ACE row of C."""
+    from lfc.model.system import area_control_error
+
+    rng = np.random.default_rng(3)
+    dptie, df = rng.normal(size=(5, 3)), rng.normal(size=(5, 3))
+    by_hand = dptie + np.array([0.3483, 0.3827, 0.3692]) * df
+    np.testing.assert_allclose(area_control_error(dptie, df, three_area.bias), by_hand)
+    np.testing.assert_allclose(three_area.area_control_error(dptie, df), by_hand)
+    x = rng.normal(size=12)
+    _, _, _, C = three_area.matrices()
+    np.testing.assert_allclose(C[:3] @ x, three_area.area_control_error(x[3::4], x[2::4]))
+
+
+def test_area_block_matches_the_printed_equations(three_area):
+    """The shared area block against (3.14)-(3.17) written out for area 2."""
+    a = three_area.areas[1]
+    tg, tt, m, d, r = (a.governor_time_constant, a.turbine_time_constant, a.inertia_2h,
+                       a.damping, a.droop)
+    A, _, _, _ = three_area.matrices()
+    np.testing.assert_allclose(A[4:7, 4:8], [[-1 / tg, 0, -1 / (r * tg), 0],
+                                             [1 / tt, -1 / tt, 0, 0],
+                                             [0, 1 / m, -d / m, -1 / m]])
+    local = three_area.area_model(1)
+    np.testing.assert_allclose(np.asarray(local.A)[:3], A[4:7, 4:8])

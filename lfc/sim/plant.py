@@ -13,7 +13,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from .._validation import check_positive
+from .._validation import Array, check_positive, require, validate_parameters
 from ..model.discretise import zoh
 from ..model.system import PowerSystem
 
@@ -138,7 +138,7 @@ class LinearPlant(Plant):
     generation_rate_limit : float or None
         GRC bound [pu/s]; None disables it.
     control_limits : (float, float) or None
-        Bounds on the applied ΔPc [pu]; None disables them.
+        Bounds (low, high) on the applied ΔPc [pu] with low <= 0 <= high; None disables them.
     divergence_bound : float, default 1e6
         A state whose magnitude exceeds this raises :class:`SimulationDiverged`.
     """
@@ -158,11 +158,13 @@ class LinearPlant(Plant):
                                                    "generation_rate_limit", "LinearPlant")
         self.generation_rate_limit = generation_rate_limit
         if control_limits is not None:
-            low, high = (float(v) for v in control_limits)
-            if not low <= high:
-                raise ValueError("The 'control_limits' parameter of LinearPlant must satisfy "
-                                 f"low <= high. Got {control_limits!r} instead.")
-            control_limits = (low, high)
+            low, high = validate_parameters({"control_limits": [Array((2,))]},
+                                            {"control_limits": control_limits},
+                                            "LinearPlant")["control_limits"]
+            require(low <= 0.0 <= high, "control_limits", "LinearPlant",
+                    "(low, high) with low <= high and low <= 0 <= high (ΔPc = 0 allowed)",
+                    control_limits)
+            control_limits = (float(low), float(high))
         self.control_limits = control_limits
         self.divergence_bound = check_positive(divergence_bound, "divergence_bound")
         A, Bc, Bl, _ = system.matrices()
