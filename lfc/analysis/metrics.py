@@ -91,9 +91,25 @@ def _signal(t, y, owner, name="y"):
     return t, cols, flat
 
 
-def _per_column(func, t, y, owner="metrics", **kwargs):
+def _representable(out, name, owner, allow_inf=False):
+    """Refuse a result that overflowed (|signal| near the float limit), naming the input.
+
+    ``allow_inf``: ``inf`` is a documented result (a settling time never reached).
+    """
+    values = np.asarray([[o.first, o.second] if isinstance(o, Peaks) else o
+                         for o in (out if isinstance(out, list) else [out])], dtype=float)
+    ok = ~np.isnan(values) if allow_inf else np.isfinite(values)
+    require(bool(np.all(ok)), name, owner,
+            "a signal whose metric is representable in floating point",
+            "values so large that the metric overflows")
+    return out
+
+
+def _per_column(func, t, y, owner="metrics", allow_inf=False, **kwargs):
     t, cols, flat = _signal(t, y, owner)
-    out = [func(t, cols[:, j], **kwargs) for j in range(cols.shape[1])]
+    with np.errstate(over="ignore", invalid="ignore"):
+        out = [func(t, cols[:, j], **kwargs) for j in range(cols.shape[1])]
+    _representable(out, "y", owner, allow_inf)
     return out[0] if flat else out
 
 
@@ -247,7 +263,7 @@ def settling_time(t, y, final=None, band: float = 0.02):
     the largest deviation instead. ``inf`` if the signal is still outside at the end.
     """
     v = _check("settling_time", final=final, band=band)
-    return _per_column(_settling_1d, t, y, "settling_time", **v)
+    return _per_column(_settling_1d, t, y, "settling_time", allow_inf=True, **v)
 
 
 def _overshoot_1d(t, y, final=None):
@@ -277,14 +293,20 @@ def step_info(t, y, final=None, band: float = 0.02):
     }
 
 
+def _std(y, ddof, owner):
+    ddof = _check(owner, ddof=ddof)["ddof"]
+    cols, flat = _columns(y, owner)
+    require(cols.shape[0] > ddof, "y", owner,
+            f"a signal of more than ddof = {ddof} samples", cols)
+    with np.errstate(over="ignore", invalid="ignore"):
+        out = np.std(cols, axis=0, ddof=ddof)
+    _representable(list(out), "y", owner)
+    return float(out[0]) if flat else out
+
+
 def standard_deviation(y, ddof: int = 1):
     """Sample standard deviation per column (ddof = 1 as MATLAB ``std``)."""
-    ddof = _check("standard_deviation", ddof=ddof)["ddof"]
-    cols, flat = _columns(y, "standard_deviation")
-    require(cols.shape[0] > ddof, "y", "standard_deviation",
-            f"a signal of more than ddof = {ddof} samples", cols)
-    out = np.std(cols, axis=0, ddof=ddof)
-    return float(out[0]) if flat else out
+    return _std(y, ddof, "standard_deviation")
 
 
 def process_capability(y, usl: float, lsl: float, ddof: int = 1):
@@ -292,10 +314,12 @@ def process_capability(y, usl: float, lsl: float, ddof: int = 1):
     v = _check("process_capability", usl=usl, lsl=lsl)
     usl, lsl = v["usl"], v["lsl"]
     require(usl > lsl, "usl", "process_capability", f"> lsl = {lsl!r}", usl)
-    sigma = np.asarray(standard_deviation(y, ddof))
+    sigma = np.asarray(_std(y, ddof, "process_capability"))
     require(not np.any(sigma == 0), "y", "process_capability",
             "a signal that is not constant (σ = 0 makes Cp unbounded)", y)
-    out = (usl - lsl) / (6.0 * sigma)
+    with np.errstate(over="ignore"):
+        out = (usl - lsl) / (6.0 * sigma)
+    _representable(list(np.atleast_1d(out)), "y", "process_capability")
     return float(out) if out.ndim == 0 else out
 
 
@@ -305,13 +329,15 @@ def _integral(kind):
         t0 = _check(kind, t0=t0)["t0"]
         start = t[0] if t0 is None else t0
         require(start <= t[0], "t0", kind, f"<= the first sample t[0] = {t[0]:g}", t0)
-        if kind == "iae":
-            f = np.abs(cols)
-        elif kind == "ise":
-            f = cols ** 2
-        else:
-            f = (t - start)[:, None] * np.abs(cols)
-        out = trapezoid(f, t, axis=0)
+        with np.errstate(over="ignore", invalid="ignore"):
+            if kind == "iae":
+                f = np.abs(cols)
+            elif kind == "ise":
+                f = cols ** 2
+            else:
+                f = (t - start)[:, None] * np.abs(cols)
+            out = trapezoid(f, t, axis=0)
+        _representable(list(out), "e", kind)
         return float(out[0]) if flat else out
     return func
 
