@@ -63,6 +63,7 @@ __all__ = [
     "validate_parameters",
     "validate_params",
     "require",
+    "state_space_matrices",
     "check_positive",
     "ParameterFileError",
     "read_toml",
@@ -437,6 +438,25 @@ def require(condition: bool, name: str, owner: str, must: str, value) -> None:
             f"The '{name}' parameter{_owner_text(owner)} must be {must}. "
             f"Got {_short(value)} instead."
         )
+
+
+def state_space_matrices(owner: str, A, B, C=None):
+    """Finite float matrices ``A`` (n, n), ``B`` (n, m) and ``C`` (p, n) of a linear model.
+
+    A 1-D ``B`` is one input column, a 1-D ``C`` one output row. Returns ``(A, B)`` or
+    ``(A, B, C)``; any violation raises :class:`InvalidParameterError` naming the matrix.
+    """
+    A = validate_parameters({"A": [Array((None, None), scalar=True)]}, {"A": A}, owner)["A"]
+    require(A.shape[0] == A.shape[1] and A.size > 0, "A", owner, "a non-empty square matrix", A)
+    n = A.shape[0]
+    B = validate_parameters({"B": [Array(("n",)), Array(("n", None))]}, {"B": B}, owner,
+                            dims={"n": n})["B"]
+    B = B.reshape(n, 1) if B.ndim == 1 else B
+    if C is None:
+        return A, B
+    C = validate_parameters({"C": [Array(("n",)), Array((None, "n"))]}, {"C": C}, owner,
+                            dims={"n": n})["C"]
+    return A, B, (C.reshape(1, n) if C.ndim == 1 else C)
 
 
 def check_positive(value, name: str, owner: str = "", allow_zero: bool = False) -> float:

@@ -62,7 +62,8 @@ def test_prediction_matrix_errors():
     A, B, C = np.eye(2), np.ones((2, 1)), np.ones((1, 2))
     with pytest.raises(ValueError, match="'Np' parameter of prediction_matrices must be >= Nc"):
         prediction_matrices(A, B, C, 2, 3)
-    with pytest.raises(ValueError, match="B must have 2 rows"):
+    with pytest.raises(ValueError, match=r"'B' parameter of augment_incremental must be a finite "
+                                         r"real array of shape \(2,\) or .* \(2, n\)"):
         augment_incremental(A, np.ones((3, 1)), C)
     with pytest.raises(ValueError, match="'augmentation'"):
         augment_incremental(A, B, C, augmentation="state")

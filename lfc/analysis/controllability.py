@@ -11,18 +11,9 @@ from __future__ import annotations
 import numpy as np
 import scipy.linalg
 
-from .._validation import Array, require, validate_parameters
+from .._validation import state_space_matrices
 
 __all__ = ["controllability_rank", "uncontrollable_modes"]
-
-
-def _check_matrices(A, B, owner):
-    A = validate_parameters({"A": [Array((None, None), scalar=True)]}, {"A": A}, owner)["A"]
-    require(A.shape[0] == A.shape[1] and A.size > 0, "A", owner, "a square matrix", A)
-    n = A.shape[0]
-    B = validate_parameters({"B": [Array((n,)), Array((n, None))]}, {"B": B}, owner,
-                            dims={"n": n})["B"]
-    return A, (B[:, None] if B.ndim == 1 else B)
 
 
 def controllability_rank(A, B, rtol: float = 1e-9) -> int:
@@ -46,7 +37,7 @@ def controllability_rank(A, B, rtol: float = 1e-9) -> int:
     int
         Dimension of the controllable subspace, n when (A, B) is controllable.
     """
-    A, B = _check_matrices(A, B, "controllability_rank")
+    A, B = state_space_matrices("controllability_rank", A, B)
     n = A.shape[0]
     basis = np.zeros((n, 0))
     block = B
@@ -83,7 +74,7 @@ def uncontrollable_modes(A, B, rtol: float = 1e-9) -> np.ndarray:
     ndarray
         The uncontrollable eigenvalues (complex), empty when (A, B) is controllable.
     """
-    A, B = _check_matrices(A, B, "uncontrollable_modes")
+    A, B = state_space_matrices("uncontrollable_modes", A, B)
     n = A.shape[0]
     out = []
     for lam in np.linalg.eigvals(A):

@@ -32,7 +32,8 @@ from numbers import Integral, Real
 import numpy as np
 import scipy.linalg
 
-from .._validation import Interval, Options, StrOptions, require, validate_parameters
+from .._validation import (Interval, Options, StrOptions, require, state_space_matrices,
+                           validate_parameters)
 from ..model.discretise import zoh
 from ..model.system import PowerSystem
 from .base import Controller, Measurement
@@ -43,25 +44,6 @@ __all__ = ["augment_incremental", "prediction_matrices", "discretise_area_models
 
 _AUGMENTATIONS = ("velocity", "input")
 _HORIZON = Interval(Integral, 1, MAX_HORIZON, closed="both")
-
-
-def _as_model(A, B, C, where: str):
-    A = np.atleast_2d(np.asarray(A, dtype=float))
-    n = A.shape[0]
-    if A.shape != (n, n):
-        raise ValueError(f"{where}: A must be square; got shape {A.shape}")
-    B = np.asarray(B, dtype=float)
-    B = B.reshape(n, 1) if B.ndim == 1 else B
-    if B.ndim != 2 or B.shape[0] != n:
-        raise ValueError(f"{where}: B must have {n} rows; got shape {B.shape}")
-    C = np.asarray(C, dtype=float)
-    C = C.reshape(1, n) if C.ndim == 1 else C
-    if C.ndim != 2 or C.shape[1] != n:
-        raise ValueError(f"{where}: C must have {n} columns; got shape {C.shape}")
-    for name, M in (("A", A), ("B", B), ("C", C)):
-        if not np.all(np.isfinite(M)):
-            raise ValueError(f"{where}: {name} contains NaN or inf")
-    return A, B, C
 
 
 def augment_incremental(Ad, Bd, Cd, *, augmentation: str = "velocity"):
@@ -85,7 +67,7 @@ def augment_incremental(Ad, Bd, Cd, *, augmentation: str = "velocity"):
         Shapes (n + m, n + m), (n + m, m), (p, n + m) for ``"input"`` and
         (n + p, n + p), (n + p, m), (p, n + p) for ``"velocity"``.
     """
-    A, B, C = _as_model(Ad, Bd, Cd, "augment_incremental")
+    A, B, C = state_space_matrices("augment_incremental", Ad, Bd, Cd)
     n, m, p = A.shape[0], B.shape[1], C.shape[0]
     if augmentation == "input":
         A_aug = np.block([[A, B], [np.zeros((m, n)), np.eye(m)]])      # (4.6)
@@ -127,7 +109,7 @@ def prediction_matrices(A_aug, B_aug, C_aug, Np: int, Nc: int):
                             "prediction_matrices")
     Np, Nc = v["Np"], v["Nc"]
     require(Np >= Nc, "Np", "prediction_matrices", f">= Nc = {Nc}", Np)
-    A, B, C = _as_model(A_aug, B_aug, C_aug, "prediction_matrices")
+    A, B, C = state_space_matrices("prediction_matrices", A_aug, B_aug, C_aug)
     p, m = C.shape[0], B.shape[1]
     F = np.empty((Np * p, A.shape[0]))
     markov = np.empty((Np, p, m))                 # C̃ Ã^j B̃, j = 0..Np−1
@@ -252,17 +234,22 @@ class _PredictiveController(Controller):
             if self.decentralised:
                 return discretise_area_models(system, sample_time), system.n_areas
             return _centralised_model(system, sample_time), system.n_areas
+        require(isinstance(system_or_models, (list, tuple)), "system", self._owner,
+                "an lfc.PowerSystem or a list of (A, B, C) models", system_or_models)
         models = list(system_or_models)
-        if not models:
-            raise ValueError(f"The 'models' parameter of {self._owner} must hold at least one "
-                             f"(A, B, C) model.")
+        require(len(models) >= 1, "models", self._owner, "a list of at least one (A, B, C) model",
+                models)
         if self.decentralised:
             return models, len(models)
-        if len(models) != 1:
-            raise ValueError(f"The 'models' parameter of a centralised {self._owner} must hold "
-                             f"exactly one (A, B, C) model of the whole system. Got "
-                             f"{len(models)} instead.")
-        return models, np.asarray(models[0][1]).reshape(np.shape(models[0][0])[0], -1).shape[1]
+        require(len(models) == 1, "models", f"a centralised {self._owner}",
+                "exactly one (A, B, C) model of the whole system", f"{len(models)} models")
+        A, B, _ = self._triple(models[0], 0)
+        return models, B.shape[1]
+
+    def _triple(self, model, k):
+        require(isinstance(model, (list, tuple)) and len(model) == 3, f"models[{k}]",
+                self._owner, "a triple (A, B, C)", model)
+        return state_space_matrices(f"models[{k}] of {self._owner}", *model)
 
     # -- design --------------------------------------------------------------------------
     @classmethod
@@ -289,23 +276,19 @@ class _PredictiveController(Controller):
         """
         models = list(models)
         n_agents = self.n_areas if self.decentralised else 1
-        if len(models) != n_agents:
-            raise ValueError(f"The 'models' parameter of {self._owner}.set_models must hold "
-                             f"{n_agents} (A, B, C) models. Got {len(models)} instead.")
+        require(len(models) == n_agents, "models", f"{self._owner}.set_models",
+                f"a list of {n_agents} (A, B, C) models (must hold {n_agents})",
+                f"{len(models)} models")
         checked, designs = [], []
+        n_in = 1 if self.decentralised else self.n_areas
+        want_n = 4 if self.decentralised else 4 * self.n_areas
         for k, model in enumerate(models):
-            try:
-                A, B, C = model
-            except (TypeError, ValueError):
-                raise TypeError(f"models[{k}] of {self._owner} must be a triple (A, B, C)") from None
-            A, B, C = _as_model(A, B, C, f"models[{k}] of {self._owner}")
-            n_in = 1 if self.decentralised else self.n_areas
-            want_n = 4 if self.decentralised else 4 * self.n_areas
-            if A.shape[0] != want_n or B.shape[1] != n_in or C.shape[0] != n_in:
-                raise ValueError(
-                    f"models[{k}] of {self._owner} must have {want_n} states (the measured "
-                    f"state), {n_in} input(s) ΔPc and {n_in} output(s) ACE; got A {A.shape}, "
-                    f"B {B.shape}, C {C.shape}")
+            A, B, C = self._triple(model, k)
+            require(A.shape[0] == want_n and B.shape[1] == n_in and C.shape[0] == n_in,
+                    f"models[{k}]", self._owner,
+                    f"a model with {want_n} states (the measured state), {n_in} input(s) ΔPc "
+                    f"and {n_in} output(s) ACE",
+                    f"A {A.shape}, B {B.shape}, C {C.shape}")
             checked.append((A, B, C))
             designs.append(self._design(A, B, C))
         self.models_ = checked
