@@ -91,23 +91,18 @@ def _check_one_line(exc_info, fragment):
     assert "\n" not in message
 
 
-@pytest.mark.parametrize("name", SYSTEM_FILES)
-def test_bad_system_file(tmp_path, name):
-    content, error, fragment = SYSTEM_FILES[name]
-    path = tmp_path / "system.toml"
-    path.write_bytes(content if isinstance(content, bytes) else content.encode())
-    with pytest.raises(error) as info:
-        load_system(path)
-    _check_one_line(info, f"{path}: {fragment}")
+FILES = [(load_system, name, row) for name, row in SYSTEM_FILES.items()] + \
+        [(load_machine, name, row) for name, row in MACHINE_FILES.items()]
 
 
-@pytest.mark.parametrize("name", MACHINE_FILES)
-def test_bad_machine_file(tmp_path, name):
-    content, error, fragment = MACHINE_FILES[name]
-    path = tmp_path / "machine.toml"
+@pytest.mark.parametrize("loader, name, row", FILES,
+                         ids=[f"{loader.__name__}: {name}" for loader, name, _ in FILES])
+def test_bad_parameter_file(tmp_path, loader, name, row):
+    content, error, fragment = row
+    path = tmp_path / "parameters.toml"
     path.write_bytes(content if isinstance(content, bytes) else content.encode())
     with pytest.raises(error) as info:
-        load_machine(path)
+        loader(path)
     _check_one_line(info, f"{path}: {fragment}")
 
 

@@ -153,19 +153,27 @@ def _mutate(text: str, data) -> bytes:
     return raw[:pos] + raw[pos + data.draw(st.integers(1, 40)):]
 
 
-def _check_system_file(raw: bytes) -> None:
+def _load_or_refuse(loader, raw: bytes):
+    """The loaded object, or None after checking the refusal names the file on one line."""
     with tempfile.TemporaryDirectory() as tmp:
-        path = Path(tmp) / "system.toml"
+        path = Path(tmp) / "parameters.toml"
         path.write_bytes(raw)
         try:
-            system = load_system(path)
+            loaded = loader(path)
         except ParameterFileError as exc:
             message = str(exc)
             assert message.startswith(f"{path}: "), message
             assert "\n" not in message, message
             event("refused")
-            return
+            return None
     event("accepted")
+    return loaded
+
+
+def _check_system_file(raw: bytes) -> None:
+    system = _load_or_refuse(load_system, raw)
+    if system is None:
+        return
     A, Bc, Bl, C = system.matrices()
     assert all(np.all(np.isfinite(m)) for m in (A, Bc, Bl, C))
     Ad, Bd = zoh(A, np.hstack([Bc, Bl]), 0.01)                   # the plant's discretisation
@@ -212,18 +220,9 @@ def machine_files(draw):
 
 
 def _check_machine_file(raw: bytes) -> None:
-    with tempfile.TemporaryDirectory() as tmp:
-        path = Path(tmp) / "machine.toml"
-        path.write_bytes(raw)
-        try:
-            machine = load_machine(path)
-        except ParameterFileError as exc:
-            message = str(exc)
-            assert message.startswith(f"{path}: "), message
-            assert "\n" not in message, message
-            event("refused")
-            return
-    event("accepted")
+    machine = _load_or_refuse(load_machine, raw)
+    if machine is None:
+        return
     for key in MACHINE_KEYS:
         assert _MACHINE_CONSTRAINTS[key][0].is_satisfied_by(getattr(machine, key))
 
@@ -448,7 +447,8 @@ def test_stats_arguments(values, level):
         _parameter_error(exc, "mean_interval")
         return
     event("accepted")
-    assert interval.low <= interval.mean <= interval.high or not np.isfinite(interval.high)
+    assert np.isfinite([interval.low, interval.high]).all()
+    assert interval.low <= interval.mean <= interval.high
 
 
 # ------------------------------------------------------------------ nothing written on failure

@@ -67,11 +67,14 @@ def mean_interval(values, level: float = 0.95) -> Interval:
                                                      "level": level}, "mean_interval")
     x, level = v["values"], v["level"]
     require(len(x) >= 1, "values", "mean_interval", "at least one value", values)
-    mean = float(x.mean())
+    with np.errstate(over="ignore", invalid="ignore"):
+        mean = float(x.mean())
+        sem = float(x.std(ddof=1) / np.sqrt(len(x))) if len(x) > 1 else 0.0
+        half = float(stats.t.ppf(0.5 + level / 2, len(x) - 1) * sem) if len(x) > 1 else 0.0
+    require(np.isfinite(mean) and np.isfinite(half), "values", "mean_interval",
+            "values whose mean and spread are representable in floating point", values)
     if len(x) == 1:
         return Interval(mean, mean, mean, 1, level)
-    sem = float(x.std(ddof=1) / np.sqrt(len(x)))
-    half = float(stats.t.ppf(0.5 + level / 2, len(x) - 1) * sem)
     return Interval(mean, mean - half, mean + half, len(x), level)
 
 

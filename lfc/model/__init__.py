@@ -2,6 +2,6 @@
 the chapter-2 machine models."""
 
 from .discretise import zoh
-from .system import Area, PowerSystem, SystemFileError, load_system
+from .system import Area, PowerSystem, SystemFileError, area_control_error, load_system
 
-__all__ = ["Area", "PowerSystem", "SystemFileError", "load_system", "zoh"]
+__all__ = ["Area", "PowerSystem", "SystemFileError", "area_control_error", "load_system", "zoh"]
