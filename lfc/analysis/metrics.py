@@ -54,7 +54,12 @@ __all__ = [
 
 _REAL = Interval(Real, None, None, closed="neither")
 
-#: The constraints of every metric's arguments (one table for the module).
+#: The constraints of every metric's arguments (one table for the module): signals are
+#: finite real arrays (n_steps,) or (n_steps, n_areas) with one row per sample of ``t``;
+#: min_fraction in [0, 1), low in [0, 1) < high in (0, 1], band in (0, 1), ddof >= 0,
+#: reference, setpoint (non-zero), final, usl > lsl and t0 (<= t[0]) finite. A metric whose
+#: value overflows the float range is refused rather than returned as inf or NaN (except the
+#: documented inf of a settling time never reached).
 _parameter_constraints = {
     "t": [Array((None,))],
     "y": [Array((None,)), Array((None, None))],

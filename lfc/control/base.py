@@ -33,9 +33,9 @@ class Controller:
     Parameters
     ----------
     n_areas : int
-        Number of control areas the controller serves.
+        Number of control areas the controller serves, >= 1.
     sample_time : float
-        Controller sample time [s]. ``simulate`` requires it to be a multiple of the plant
+        Controller sample time [s], in (0, 1e4]. ``simulate`` requires it to be a multiple of the plant
         step ``dt``.
 
     Attributes

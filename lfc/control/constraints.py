@@ -43,12 +43,14 @@ class Constraints:
     Parameters
     ----------
     du_min, du_max : float or None
-        Bounds on Δu(k + i) = u(k + i) − u(k + i − 1) per controller sample [pu].
+        Bounds on Δu(k + i) = u(k + i) − u(k + i − 1) per controller sample [pu];
+        du_min <= 0 <= du_max.
     u_min, u_max : float or None
-        Bounds on u(k + i) = ΔPc [pu].
+        Bounds on u(k + i) = ΔPc [pu]; u_min <= 0 <= u_max.
     y_min, y_max : float or None
-        Soft bounds on the controlled output (ACE) y(k + m) [pu].
+        Soft bounds on the controlled output (ACE) y(k + m) [pu], finite, y_min <= y_max.
     slack_weight : float, default 100
+        In (0, 1e12].
         ρ in the added cost ρ s_v² of the slack variable (one slack per controlled output,
         shared by all its predicted bounds). Default principle: with q = r_w = 1, a 0.01 pu
         excess of the ACE bound costs as much as a 0.1 pu control increment. Much larger ρ
@@ -57,10 +59,10 @@ class Constraints:
         bounds: the first predicted outputs respond little to Δu(k) (the governor-turbine-
         inertia lag), so output bounds alone can demand very large moves.
     input_horizon : int, default 1
-        Rate and amplitude bounds are imposed on Δu(k + i), u(k + i) for
+        In [1, :data:`MAX_HORIZON`]. Rate and amplitude bounds are imposed on Δu(k + i), u(k + i) for
         i = 0 .. input_horizon − 1 (capped at the control horizon of a classical MPC).
     output_horizon : int or None, default None
-        Output bounds are imposed on y(k + m) for m = 1 .. output_horizon; None means the
+        In [1, :data:`MAX_HORIZON`]. Output bounds are imposed on y(k + m) for m = 1 .. output_horizon; None means the
         whole prediction horizon.
     """
 
