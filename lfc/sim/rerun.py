@@ -29,6 +29,7 @@ from typing import Any
 
 import numpy as np
 
+from .._validation import require
 from .signals import SIGNALS
 
 __all__ = ["write_rrd", "read_rrd", "read_rrd_metadata", "SIGNAL_ENTITIES", "TIMELINE"]
@@ -137,11 +138,8 @@ def write_rrd(trace, path, *, application_id: str = "lfc") -> None:
             f"The 'trace' parameter of write_rrd must be an lfc.sim.Trace. "
             f"Got {type(trace).__name__} instead."
         )
-    if not isinstance(application_id, str) or not application_id:
-        raise TypeError(
-            f"The 'application_id' parameter of write_rrd must be a non-empty str. "
-            f"Got {application_id!r} instead."
-        )
+    require(isinstance(application_id, str) and bool(application_id), "application_id",
+            "write_rrd", "a non-empty str", application_id)
     path = Path(path)
     directory = path.parent if str(path.parent) else Path(".")
     if not directory.is_dir():

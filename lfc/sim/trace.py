@@ -13,6 +13,7 @@ from typing import Any
 
 import numpy as np
 
+from .._validation import require
 from .signals import SIGNALS
 
 __all__ = ["Trace", "Series", "SIGNALS"]
@@ -41,10 +42,8 @@ class Series:
     def __post_init__(self):
         self.t = np.asarray(self.t, dtype=float).reshape(-1)
         self.values = np.asarray(self.values, dtype=float).reshape(len(self.t), -1)
-        if len(self.labels) != self.values.shape[1]:
-            raise ValueError(
-                f"Series has {self.values.shape[1]} channels but {len(self.labels)} labels"
-            )
+        require(len(self.labels) == self.values.shape[1], "labels", "Series",
+                f"one label per channel ({self.values.shape[1]} channels)", self.labels)
 
 
 @dataclass(repr=False)
