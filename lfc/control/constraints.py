@@ -19,9 +19,9 @@ __all__ = ["Constraints", "MAX_HORIZON"]
 
 #: Upper bound of every horizon of a predictive controller [samples]: prediction and control
 #: horizons, Laguerre N and the constraint horizons. Principle: 1000 samples is 100 s at the
-#: thesis's Ts = 0.1 s, far beyond any LFC settling time, and keeps the largest design
-#: matrices (Np·p × Nc·m, and the Hildreth dual of the output bounds) below ~0.3 GB;
-#: a larger horizon is refused before anything is allocated.
+#: thesis's Ts = 0.1 s, far beyond any LFC settling time. At the bound the worst design
+#: (three areas, Np = Nc = 1000, centralised or with output bounds) takes 13-23 s and about
+#: 0.5 GB peak; a larger horizon is refused before anything is allocated.
 MAX_HORIZON = 1000
 
 _NON_POSITIVE = Interval(Real, None, 0, closed="right")
