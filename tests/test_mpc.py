@@ -8,6 +8,7 @@ import pytest
 import lfc
 from lfc.control import (MPC, Constraints, LaguerreMPC, augment_incremental,
                          discretise_area_models, prediction_matrices)
+from lfc.control.mpc import _centralised_model
 from lfc.model import zoh
 
 from closed_loop import check_stable, closed_loop_matrix, assert_offset_free
@@ -61,7 +62,8 @@ def test_prediction_matrix_errors():
     A, B, C = np.eye(2), np.ones((2, 1)), np.ones((1, 2))
     with pytest.raises(ValueError, match="'Np' parameter of prediction_matrices must be >= Nc"):
         prediction_matrices(A, B, C, 2, 3)
-    with pytest.raises(ValueError, match="B must have 2 rows"):
+    with pytest.raises(ValueError, match=r"'B' parameter of augment_incremental must be a finite "
+                                         r"real array of shape \(2,\) or .* \(2, n\)"):
         augment_incremental(A, np.ones((3, 1)), C)
     with pytest.raises(ValueError, match="'augmentation'"):
         augment_incremental(A, B, C, augmentation="state")
@@ -83,13 +85,21 @@ def test_unconstrained_gain_is_least_squares_solution(three_area):
 
 
 def test_area_models_match_python_control_c2d(three_area):
-    """ZOH discretisation of the local model against lfc's own Van Loan discretisation."""
+    """lfc.model.zoh (used by the MPC) against python-control's c2d: bit-identical matrices
+    (both are the Van Loan block exponential through scipy.linalg.expm)."""
+    import control
+
     for i, (A, B, C) in enumerate(discretise_area_models(three_area, 0.1)):
-        m = three_area.area_model(i)
-        Ad, Bd = zoh(np.asarray(m.A), np.asarray(m.B), 0.1)
-        np.testing.assert_allclose(A, Ad, atol=1e-12)
-        np.testing.assert_allclose(B, Bd[:, :1], atol=1e-12)
-        np.testing.assert_allclose(C, np.asarray(m.C)[:1], atol=0)
+        ref = control.c2d(three_area.area_model(i), 0.1, method="zoh")
+        np.testing.assert_array_equal(A, ref.A)
+        np.testing.assert_array_equal(B, ref.B[:, :1])
+        np.testing.assert_array_equal(C, ref.C[:1])
+    A, Bc, _, C = three_area.matrices()
+    ref = control.c2d(control.ss(A, Bc, C[:3], np.zeros((3, 3))), 0.1, method="zoh")
+    (Ad, Bd, Cd), = _centralised_model(three_area, 0.1)
+    np.testing.assert_array_equal(Ad, ref.A)
+    np.testing.assert_array_equal(Bd, ref.B)
+    np.testing.assert_array_equal(Cd, ref.C)
 
 
 @pytest.mark.parametrize("decentralised", [True, False])
@@ -227,9 +237,12 @@ def test_validation(three_area, kwargs, error, message):
 
 
 @pytest.mark.parametrize("kwargs, message", [
-    (dict(du_min=0.1, du_max=-0.1), "'du_min' parameter of Constraints must be <= 'du_max'"),
+    (dict(du_min=0.1, du_max=-0.1), r"'du_min' parameter of Constraints must be a float <= 0 "
+                                    r"or None\. Got 0\.1 instead\."),
     (dict(u_min=1.0, u_max=0.5), "'u_min'"),
-    (dict(y_min=0.2, y_max=0.1), "'y_min'"),
+    (dict(y_min=0.2, y_max=0.1), "'y_min' parameter of Constraints must be <= 'y_max' = 0.1"),
+    (dict(input_horizon=10**6), r"'input_horizon' parameter of Constraints must be an int in "
+                                r"\[1, 1000\]"),
     (dict(du_min=0.1), "'du_min'"),
     (dict(u_max=-0.1), "'u_max'"),
     (dict(slack_weight=0.0), "'slack_weight'"),
