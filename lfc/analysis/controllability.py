@@ -11,23 +11,9 @@ from __future__ import annotations
 import numpy as np
 import scipy.linalg
 
+from .._validation import state_space_matrices
+
 __all__ = ["controllability_rank", "uncontrollable_modes"]
-
-
-def _check_matrices(A, B, owner):
-    A = np.atleast_2d(np.asarray(A, dtype=float))
-    B = np.asarray(B, dtype=float)
-    if B.ndim == 1:
-        B = B[:, None]
-    if A.ndim != 2 or A.shape[0] != A.shape[1]:
-        raise ValueError(f"The 'A' parameter of {owner} must be a square matrix. "
-                         f"Got shape {A.shape} instead.")
-    if B.ndim != 2 or B.shape[0] != A.shape[0]:
-        raise ValueError(f"The 'B' parameter of {owner} must have {A.shape[0]} rows. "
-                         f"Got shape {B.shape} instead.")
-    if not (np.all(np.isfinite(A)) and np.all(np.isfinite(B))):
-        raise ValueError(f"The 'A' and 'B' parameters of {owner} must be finite.")
-    return A, B
 
 
 def controllability_rank(A, B, rtol: float = 1e-9) -> int:
@@ -51,7 +37,7 @@ def controllability_rank(A, B, rtol: float = 1e-9) -> int:
     int
         Dimension of the controllable subspace, n when (A, B) is controllable.
     """
-    A, B = _check_matrices(A, B, "controllability_rank")
+    A, B = state_space_matrices("controllability_rank", A, B)
     n = A.shape[0]
     basis = np.zeros((n, 0))
     block = B
@@ -88,7 +74,7 @@ def uncontrollable_modes(A, B, rtol: float = 1e-9) -> np.ndarray:
     ndarray
         The uncontrollable eigenvalues (complex), empty when (A, B) is controllable.
     """
-    A, B = _check_matrices(A, B, "uncontrollable_modes")
+    A, B = state_space_matrices("uncontrollable_modes", A, B)
     n = A.shape[0]
     out = []
     for lam in np.linalg.eigvals(A):
