@@ -105,7 +105,7 @@ def test_profiles_compose_seeded_and_reproducible():
     (lambda: PhotovoltaicProfile(1, seed=0, n_areas=1, cloud_depth=1.5), "'cloud_depth'"),
     (lambda: PhotovoltaicProfile(1, seed=-1, n_areas=1), "'seed'"),
     (lambda: WindProfile(1, seed=0, n_areas=1, mean_speed=0.0), "'mean_speed'"),
-    (lambda: WindProfile(1, seed=0, n_areas=1, rated_speed=30.0), "cut_in < rated_speed"),
+    (lambda: WindProfile(1, seed=0, n_areas=1, rated_speed=30.0), "between cut_in"),
 ])
 def test_bad_inputs_fail_with_one_line(make, name):
     with pytest.raises((ValueError, TypeError), match=name) as info:

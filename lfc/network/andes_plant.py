@@ -35,7 +35,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .._validation import check_positive
+from .._validation import InvalidParameterError, check_positive
 from ..sim.plant import Measurement, Plant, SimulationDiverged
 from .equivalent import NetworkData, equivalent_system, tie_stiffness
 from .grouping import Grouping, load_grouping
@@ -80,8 +80,10 @@ class AndesPlant(Plant):
         if isinstance(grouping, (str, Path)):
             grouping = load_grouping(grouping)
         elif not isinstance(grouping, Grouping):
-            raise TypeError("The 'grouping' parameter of AndesPlant must be a Grouping or the "
-                            f"path of a grouping file. Got {type(grouping).__name__} instead.")
+            raise InvalidParameterError("The 'grouping' parameter of AndesPlant must be a "
+                                        "Grouping or the "
+                                        f"path of a grouping file. Got "
+                                        f"{type(grouping).__name__} instead.")
         self.grouping = grouping
         self.n_areas = grouping.n_areas
         self.dt = check_positive(grouping.dt, "dt", "AndesPlant")

@@ -12,7 +12,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from .._validation import read_toml
+from .._validation import ParameterFileError, read_toml
 
 __all__ = ["Grouping", "GroupingFileError", "load_grouping"]
 
@@ -23,7 +23,7 @@ _LOAD_MODELS = ("constant_power", "constant_impedance")
 _TURBINE_RULES = ("mean_delay", "lag")
 
 
-class GroupingFileError(ValueError):
+class GroupingFileError(ParameterFileError):
     """A grouping file is malformed or does not fit its case; the message names file and field."""
 
 

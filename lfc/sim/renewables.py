@@ -12,29 +12,27 @@ depend only on the seed and the grid index. They subclass
 
 from __future__ import annotations
 
+from numbers import Integral, Real
+
 import numpy as np
 
-from .._validation import check_array, check_int, check_positive, check_real
-from .disturbance import Disturbance
+from .._validation import Array, Interval, require, validate_parameters
+from .disturbance import _N_AREAS, _TIME, MAX_NOISE_INTERVALS, Disturbance, _times
 
 __all__ = ["PhotovoltaicProfile", "WindProfile", "photovoltaic", "wind"]
 
-
-def _per_area(value, n_areas: int, name: str, owner: str) -> np.ndarray:
-    arr = check_array(np.broadcast_to(np.asarray(value, dtype=float), (n_areas,)), name, None,
-                      owner)
-    if np.any(arr < 0):
-        raise ValueError(f"The '{name}' parameter of {owner} must be >= 0 in every area. "
-                         f"Got {arr} instead.")
-    return arr
+_SEED = Interval(Integral, 0, None, closed="left")
+_POSITIVE = Interval(Real, 0, None, closed="neither")
+_FRACTION = Interval(Real, 0, 1, closed="both")
+_CAPACITY = Array(("n_areas",), element=Interval(Real, 0, None, closed="left"), scalar=True)
 
 
-def _fraction(value, name: str, owner: str) -> float:
-    value = check_real(value, name, owner)
-    if not 0.0 <= value <= 1.0:
-        raise ValueError(f"The '{name}' parameter of {owner} must be in [0, 1]. Got {value!r} "
-                         f"instead.")
-    return value
+def _validated(cls, owner: str, n_areas, **params) -> dict:
+    """``n_areas`` first (it sizes the arrays), then every other parameter of ``cls``."""
+    n = validate_parameters({"n_areas": [_N_AREAS]}, {"n_areas": n_areas}, owner)["n_areas"]
+    out = validate_parameters(cls._parameter_constraints, params, owner, dims={"n_areas": n})
+    out["n_areas"] = n
+    return out
 
 
 class PhotovoltaicProfile(Disturbance):
@@ -76,22 +74,23 @@ class PhotovoltaicProfile(Disturbance):
     t0 : float, default 0
     """
 
+    _parameter_constraints = {
+        "capacity": [_CAPACITY], "seed": [_SEED], "start_level": [_FRACTION],
+        "end_level": [_FRACTION], "ramp_time": [_POSITIVE],
+        "cloud_rate": [Interval(Real, 0, None, closed="left")], "cloud_duration": [_POSITIVE],
+        "cloud_depth": [_FRACTION], "edge_time": [_POSITIVE], "t0": [_TIME],
+    }
+
     def __init__(self, capacity, seed: int, n_areas: int, *, start_level: float = 0.2,
                  end_level: float = 0.8, ramp_time: float = 600.0, cloud_rate: float = 1 / 60,
                  cloud_duration: float = 20.0, cloud_depth: float = 0.7, edge_time: float = 5.0,
                  t0: float = 0.0):
-        owner = "photovoltaic"
-        self.n_areas = check_int(n_areas, "n_areas", 1, owner)
-        self.capacity = _per_area(capacity, self.n_areas, "capacity", owner)
-        self.seed = check_int(seed, "seed", 0, owner)
-        self.start_level = _fraction(start_level, "start_level", owner)
-        self.end_level = _fraction(end_level, "end_level", owner)
-        self.ramp_time = check_positive(ramp_time, "ramp_time", owner)
-        self.cloud_rate = check_positive(cloud_rate, "cloud_rate", owner, allow_zero=True)
-        self.cloud_duration = check_positive(cloud_duration, "cloud_duration", owner)
-        self.cloud_depth = _fraction(cloud_depth, "cloud_depth", owner)
-        self.edge_time = check_positive(edge_time, "edge_time", owner)
-        self.t0 = check_real(t0, "t0", owner)
+        v = _validated(type(self), "photovoltaic", n_areas, capacity=capacity, seed=seed,
+                       start_level=start_level, end_level=end_level, ramp_time=ramp_time,
+                       cloud_rate=cloud_rate, cloud_duration=cloud_duration,
+                       cloud_depth=cloud_depth, edge_time=edge_time, t0=t0)
+        for name, value in v.items():
+            setattr(self, name, value)
 
     def _shadows(self, horizon: float):
         """Start, duration and depth of the shadows starting before ``horizon`` [s after t0],
@@ -104,13 +103,15 @@ class PhotovoltaicProfile(Disturbance):
             if np.all(start[-1] > horizon):
                 break
             count *= 2
+            require(count <= MAX_NOISE_INTERVALS, "t", "photovoltaic.sample",
+                    f"a time span with at most {MAX_NOISE_INTERVALS} cloud shadows", horizon)
         duration = -np.log1p(-u[:, :, 1]) * self.cloud_duration
         depth = (0.5 + 0.5 * u[:, :, 2]) * self.cloud_depth
         return start, duration, depth
 
     def output(self, t) -> np.ndarray:
         """PV output P_i(t) [pu], shape (len(t), n_areas)."""
-        t = np.asarray(t, dtype=float).reshape(-1)
+        t = _times(t, "photovoltaic.output")
         s = np.clip((t - self.t0) / self.ramp_time, 0.0, 1.0)
         clear = (self.start_level + (self.end_level - self.start_level) * s)[:, None]
         attenuation = np.ones((len(t), self.n_areas))
@@ -127,7 +128,7 @@ class PhotovoltaicProfile(Disturbance):
         return clear * attenuation * self.capacity
 
     def sample(self, t) -> np.ndarray:
-        t = np.asarray(t, dtype=float).reshape(-1)
+        t = _times(t, "photovoltaic.sample")
         out = -(self.output(t) - self.output([self.t0]))
         out[t < self.t0] = 0.0
         return out
@@ -180,26 +181,27 @@ class WindProfile(Disturbance):
     t0 : float, default 0
     """
 
+    _parameter_constraints = {
+        "capacity": [_CAPACITY], "seed": [_SEED], "mean_speed": [_POSITIVE],
+        "turbulence_intensity": [Interval(Real, 0, 1, closed="both")],
+        "length_scale": [_POSITIVE], "cut_in": [Interval(Real, 0, None, closed="left")],
+        "rated_speed": [_POSITIVE], "cut_out": [_POSITIVE],
+        "hold_time": [Interval(Real, 1e-6, None, closed="left")], "t0": [_TIME],
+    }
+
     def __init__(self, capacity, seed: int, n_areas: int, *, mean_speed: float = 9.0,
                  turbulence_intensity: float = 0.14, length_scale: float = 340.2,
                  cut_in: float = 3.0, rated_speed: float = 11.4, cut_out: float = 25.0,
                  hold_time: float = 0.1, t0: float = 0.0):
-        owner = "wind"
-        self.n_areas = check_int(n_areas, "n_areas", 1, owner)
-        self.capacity = _per_area(capacity, self.n_areas, "capacity", owner)
-        self.seed = check_int(seed, "seed", 0, owner)
-        self.mean_speed = check_positive(mean_speed, "mean_speed", owner)
-        self.turbulence_intensity = check_positive(turbulence_intensity,
-                                                   "turbulence_intensity", owner, allow_zero=True)
-        self.length_scale = check_positive(length_scale, "length_scale", owner)
-        self.cut_in = check_positive(cut_in, "cut_in", owner, allow_zero=True)
-        self.rated_speed = check_positive(rated_speed, "rated_speed", owner)
-        self.cut_out = check_positive(cut_out, "cut_out", owner)
-        if not self.cut_in < self.rated_speed < self.cut_out:
-            raise ValueError("The speeds of wind must satisfy cut_in < rated_speed < cut_out. "
-                             f"Got {cut_in!r}, {rated_speed!r}, {cut_out!r} instead.")
-        self.hold_time = check_positive(hold_time, "hold_time", owner)
-        self.t0 = check_real(t0, "t0", owner)
+        v = _validated(type(self), "wind", n_areas, capacity=capacity, seed=seed,
+                       mean_speed=mean_speed, turbulence_intensity=turbulence_intensity,
+                       length_scale=length_scale, cut_in=cut_in, rated_speed=rated_speed,
+                       cut_out=cut_out, hold_time=hold_time, t0=t0)
+        require(v["cut_in"] < v["rated_speed"] < v["cut_out"], "rated_speed", "wind",
+                f"between cut_in = {v['cut_in']:g} and cut_out = {v['cut_out']:g} m/s",
+                rated_speed)
+        for name, value in v.items():
+            setattr(self, name, value)
         self._cache = np.zeros((0, self.n_areas))
 
     @property
@@ -209,8 +211,10 @@ class WindProfile(Disturbance):
 
     def _turbulence(self, count: int) -> np.ndarray:
         """u_k for k < count, (count, n_areas); a prefix of one seeded stream."""
+        require(count <= MAX_NOISE_INTERVALS, "t", "wind.sample",
+                f"within {MAX_NOISE_INTERVALS} hold intervals of t0", count)
         if count > len(self._cache):
-            n = max(count, 2 * len(self._cache))
+            n = min(max(count, 2 * len(self._cache)), MAX_NOISE_INTERVALS)
             eps = np.random.default_rng(self.seed).standard_normal((n, self.n_areas))
             sigma = self.turbulence_intensity * self.mean_speed
             a = np.exp(-self.hold_time / self.time_constant)
@@ -230,7 +234,7 @@ class WindProfile(Disturbance):
 
     def speed(self, t) -> np.ndarray:
         """Wind speed v_i(t) [m/s], shape (len(t), n_areas)."""
-        t = np.asarray(t, dtype=float).reshape(-1)
+        t = _times(t, "wind.speed")
         index = np.floor((t - self.t0) / self.hold_time + 1e-9).astype(int)
         active = index >= 0
         out = np.full((len(t), self.n_areas), self.mean_speed)
@@ -240,7 +244,7 @@ class WindProfile(Disturbance):
         return out
 
     def sample(self, t) -> np.ndarray:
-        t = np.asarray(t, dtype=float).reshape(-1)
+        t = _times(t, "wind.sample")
         out = -(self.power(self.speed(t)) - self.power(self.mean_speed)) * self.capacity
         out[t < self.t0] = 0.0
         return out
