@@ -33,6 +33,7 @@ import numpy as np
 import scipy.linalg
 
 from .._validation import check_int, check_positive
+from ..sim.compiled import LinearController, LinearLaw
 from .base import Controller, Measurement
 from .constraints import Constraints
 from .hildreth import _hildreth_factored
@@ -178,7 +179,7 @@ class _Design:
     qp: dict = None
 
 
-class _PredictiveController(Controller):
+class _PredictiveController(Controller, LinearController):
     """Common machinery of :class:`MPC` and :class:`~lfc.control.laguerre.LaguerreMPC`.
 
     Holds one *agent* per area (decentralised) or one for the whole system (centralised):
@@ -498,6 +499,18 @@ class _PredictiveController(Controller):
     qp_feas_tol = 1e-8
 
     # -- analysis ------------------------------------------------------------------------
+    def _stacked_gains(self):
+        """Gains of all agents on the full state: Δu = −(KX x_part + KZ z_part), shapes
+        (N, 4N) and (N, N), z = y(k) (velocity form) or u(k−1) (input form)."""
+        N = self.n_areas
+        KX, KZ = np.zeros((N, 4 * N)), np.zeros((N, N))
+        for k, d in enumerate(self._designs):
+            xs, us = self._agent_slices(k)
+            n_loc = xs.stop - xs.start
+            KX[us, xs] = d.K[:, :n_loc]
+            KZ[us, us] = d.K[:, n_loc:]
+        return KX, KZ
+
     def as_state_space(self, ace_matrix: np.ndarray):
         """The unconstrained control law as a discrete LTI system from plant state to ΔPc.
 
@@ -515,13 +528,7 @@ class _PredictiveController(Controller):
             input form: ξ = u(k−1).
         """
         N, nx = self.n_areas, 4 * self.n_areas
-        KX = np.zeros((N, nx))
-        KZ = np.zeros((N, N))        # on y(k) (velocity) or u(k−1) (input)
-        for k, d in enumerate(self._designs):
-            xs, us = self._agent_slices(k)
-            n_loc = xs.stop - xs.start
-            KX[us, xs] = d.K[:, :n_loc]
-            KZ[us, us] = d.K[:, n_loc:]
+        KX, KZ = self._stacked_gains()
         I = np.eye(N)
         if self.augmentation == "velocity":
             Dk = -(KX + KZ @ ace_matrix)
@@ -530,6 +537,24 @@ class _PredictiveController(Controller):
             Ck = np.hstack([KX, I])
             return Ak, Bk, Ck, Dk
         return I - KZ, -KX, I - KZ, -KX
+
+    def linear_law(self) -> LinearLaw | None:
+        """The unconstrained law Δu(k) = −K x̃(k) (4.22)-(4.23) as an ``"incremental"`` law.
+
+        Kx and Kz are the blocks of the gains K on the local states and on y(k) (velocity
+        form) or u(k−1) (input form), as in :meth:`as_state_space`; the controller continues
+        from the ΔPc the plant applied (:meth:`applied`). None with constraints (the QP
+        makes the law nonlinear) and for a subclass that changes the measurement, the law
+        or the anti-windup.
+        """
+        cls = type(self)
+        if self.constraints is not None or cls._compute is not _PredictiveController._compute \
+                or cls._measured_states is not _PredictiveController._measured_states \
+                or cls.applied is not _PredictiveController.applied:
+            return None
+        KX, KZ = self._stacked_gains()
+        return LinearLaw("incremental", state_gain=KX, output_gain=KZ,
+                         velocity=self.augmentation == "velocity")
 
     def extras(self) -> dict:
         """Trace extras: per-step QP activity and output slack (only with constraints)."""

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..sim.compiled import LinearController, LinearLaw
 from .base import Controller, Measurement
 
 __all__ = ["PI"]
@@ -33,7 +34,7 @@ def _per_area(value, n_areas: int, name: str) -> np.ndarray:
     return arr
 
 
-class PI(Controller):
+class PI(Controller, LinearController):
     """Discrete PI controller on the area control error of every area, Sec. 3.5a.
 
     Discretisation (forward Euler): with samples ACE(k) at t_k = k·Ts,
@@ -120,3 +121,14 @@ class PI(Controller):
         Ck = np.diag(self.integral_gain)
         Dk = np.diag(self.proportional_gain) @ ace_matrix
         return Ak, Bk, Ck, Dk
+
+    def linear_law(self) -> LinearLaw | None:
+        """This PI, with its conditional integration, as the compiled loop's ``"pi"`` law.
+
+        In exact arithmetic it is :meth:`as_state_space` plus the anti-windup of
+        :meth:`applied`. None for a subclass that changes the law or the anti-windup.
+        """
+        if type(self)._compute is not PI._compute or type(self).applied is not PI.applied:
+            return None
+        return LinearLaw("pi", proportional_gain=self.proportional_gain,
+                         integral_gain=self.integral_gain, sample_time=self.sample_time)

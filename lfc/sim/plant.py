@@ -141,6 +141,16 @@ class LinearPlant(Plant):
         Bounds on the applied ΔPc [pu]; None disables them.
     divergence_bound : float, default 1e6
         A state whose magnitude exceeds this raises :class:`SimulationDiverged`.
+
+    Attributes
+    ----------
+    ace_matrix : ndarray (n_areas, 4 n_areas)
+        C_ace with ACE = C_ace x, eq. (3.11).
+
+    Raises
+    ------
+    ValueError
+        If the discretised plant is not finite (absurd parameters, e.g. damping 1e300).
     """
 
     def __init__(self, system: PowerSystem, dt: float = 0.01, *,
@@ -165,8 +175,16 @@ class LinearPlant(Plant):
             control_limits = (low, high)
         self.control_limits = control_limits
         self.divergence_bound = check_positive(divergence_bound, "divergence_bound")
-        A, Bc, Bl, _ = system.matrices()
-        self._Ad, Bd = zoh(A, np.hstack([Bc, Bl]), self.dt)
+        A, Bc, Bl, C = system.matrices()
+        with np.errstate(all="ignore"):
+            self._Ad, Bd = zoh(A, np.hstack([Bc, Bl]), self.dt)
+        for name, m in (("Ad", self._Ad), ("Bd", Bd)):
+            if not np.all(np.isfinite(m)):
+                raise ValueError(f"The 'system' parameter of LinearPlant gives a non-finite "
+                                 f"discretised plant ({name} has NaN or inf at dt = "
+                                 f"{self.dt:g} s); check the area parameters of "
+                                 f"{system.name!r} for absurd values.")
+        self.ace_matrix = np.ascontiguousarray(C[:self.n_areas])   # ACE = C_ace x (3.11)
         self._Bc, self._Bl = Bd[:, :self.n_areas], Bd[:, self.n_areas:]
         self._AdB = np.hstack([self._Ad, Bd])
         self._z = np.empty(6 * self.n_areas)
@@ -176,6 +194,10 @@ class LinearPlant(Plant):
 
     def reset(self) -> None:
         self.x = np.zeros(4 * self.n_areas)
+
+    def discrete_matrices(self):
+        """(Ad, Bc, Bl) of x(k+1) = Ad x(k) + Bc ΔPc(k) + Bl ΔPL(k), the ZOH of (3.12)."""
+        return self._Ad.copy(), self._Bc.copy(), self._Bl.copy()
 
     def measure(self) -> Measurement:
         # Views of the current state are safe: advance() rebinds self.x, never writes into it.

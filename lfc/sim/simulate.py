@@ -4,6 +4,14 @@ The controller runs every ``controller.sample_time`` seconds, a multiple of ``dt
 output is held in between (zero-order hold). Any object with the
 :class:`~lfc.control.Controller` methods (``reset``, ``step``, ``applied``, ``describe``)
 will do, so this module does not depend on :mod:`lfc.control`.
+
+Two paths compute the same trace. The *generic* path is the reference: a Python loop that
+calls ``controller.step`` at every controller sample and works for any plant and controller.
+The *compiled* path fuses a :class:`~lfc.sim.LinearPlant` and a controller whose law is
+linear (a :class:`~lfc.sim.compiled.LinearControlLaw` that returns a law, e.g. the PI and the
+unconstrained MPC and Laguerre MPC) into one numba-compiled recurrence
+(:mod:`lfc.sim.compiled`); the two agree to rounding. ``Trace.metadata["path"]`` records
+which one ran.
 """
 
 from __future__ import annotations
@@ -13,25 +21,147 @@ import time
 import numpy as np
 
 from .._validation import check_positive
+from .compiled import DIVERGED, LinearController, LinearLaw, fused_loop
 from .disturbance import Disturbance, Zero
 from .plant import RECORD_SIGNALS, LinearPlant, Plant, SimulationDiverged
 from .signals import SIGNALS
 from .trace import Trace
 
-__all__ = ["simulate"]
+__all__ = ["simulate", "MAX_TRACE_BYTES", "PATHS"]
+
+#: Largest trace, in bytes, that :func:`simulate` (and ``simulate_batch``) will allocate:
+#: 4 GiB. A run needs about (7 n_areas + 1) · n_steps · 8 bytes (states, ΔPc, ΔPL, ACE
+#: and time), e.g. 14 MiB for the 300 s three-area run at dt = 0.01 s; ``t_end = 1e9`` at
+#: dt = 0.01 s (745 GiB) is refused before anything is allocated.
+MAX_TRACE_BYTES = 4 * 2 ** 30
+
+#: Values of the ``path`` parameter of :func:`simulate`.
+PATHS = ("auto", "compiled", "generic")
+
+
+def trace_bytes(n_steps: int, n_areas: int, n_signals: int = 7, n_scenarios: int = 1) -> int:
+    """Bytes a trace of ``n_scenarios`` runs of ``n_steps`` steps needs (float64)."""
+    return 8 * n_scenarios * n_steps * (n_signals * n_areas + 1)
+
+
+def check_trace_size(t_end: float, dt: float, n_areas: int, owner: str, *,
+                     n_signals: int = 7, n_scenarios: int = 1) -> int:
+    """Number of samples ``round(t_end / dt) + 1``, after checking the trace fits
+    :data:`MAX_TRACE_BYTES` (one-line ValueError naming ``t_end`` otherwise)."""
+    n_steps = int(round(t_end / dt)) + 1
+    need = trace_bytes(n_steps, n_areas, n_signals, n_scenarios)
+    if need > MAX_TRACE_BYTES:
+        raise ValueError(f"The 't_end' parameter of {owner} asks for {n_steps:,} samples "
+                         f"(x {n_scenarios} scenario(s)), a {need / 2 ** 30:,.1f} GiB trace; "
+                         f"the bound is MAX_TRACE_BYTES = {MAX_TRACE_BYTES / 2 ** 30:g} GiB "
+                         f"(shorten t_end, enlarge dt, or split the run).")
+    return n_steps
+
+
+def check_load(load: np.ndarray, t: np.ndarray, disturbance, n_areas: int) -> None:
+    """Raise a one-line ValueError naming the disturbance if ΔPL is misshapen or non-finite."""
+    if load.shape != (len(t), n_areas):
+        raise ValueError(f"The disturbance {disturbance.describe()!r} returned ΔPL of shape "
+                         f"{load.shape}; expected ({len(t)}, {n_areas}).")
+    bad = ~np.isfinite(load)
+    if np.any(bad):
+        k, i = np.argwhere(bad)[0]
+        raise ValueError(f"The disturbance {disturbance.describe()!r} returned a non-finite "
+                         f"load ΔPL = {load[k, i]} in area {i + 1} at t = {t[k]:.4g} s.")
 
 
 def _check_divergence(plant, block: np.ndarray, t: np.ndarray) -> None:
-    """Raise if any recorded signal in ``block`` (n, 4, n_areas) is non-finite or too large."""
-    bound = getattr(plant, "divergence_bound", 1e6)
+    """Raise if any recorded signal in ``block`` (n, 4, n_areas) is non-finite or too large.
+
+    A signal beyond the divergence bound is a diverging closed loop; a NaN or inf that
+    appears while the previous row was within the bound came from the plant itself.
+    """
+    bound = plant.divergence_bound if isinstance(plant, LinearPlant) else 1e6
     bad = ~np.isfinite(block) | (np.abs(block) > bound)
     if np.any(bad):
         k, s, i = np.argwhere(bad)[0]
-        name = RECORD_SIGNALS[s]
+        name, value = RECORD_SIGNALS[s], block[k, s, i]
+        if np.isfinite(value):
+            raise SimulationDiverged(
+                f"simulation diverged at t = {t[k]:.4g} s: {name} of area {i + 1} reached "
+                f"{value:.4g} ({SIGNALS[name][0]}; bound {bound:g})")
         raise SimulationDiverged(
-            f"simulation diverged at t = {t[k]:.4g} s: {name} of area {i + 1} reached "
-            f"{block[k, s, i]:.4g} ({SIGNALS[name][0]}; bound {bound:g})"
-        )
+            f"the plant ({plant.describe()}) returned a non-finite output at t = "
+            f"{t[k]:.4g} s: {name} of area {i + 1} is {value}")
+
+
+def _check_measurement(plant, measurement, t: float) -> None:
+    """Raise SimulationDiverged naming the field if the plant's measurement is non-finite."""
+    for name, value in measurement._asdict().items():
+        value = np.asarray(value, dtype=float)
+        if not np.all(np.isfinite(value)):
+            i = int(np.flatnonzero(~np.isfinite(value))[0])
+            raise SimulationDiverged(
+                f"the plant ({plant.describe()}) measured a non-finite {name} = {value[i]} "
+                f"in area {i + 1} at t = {t:.4g} s")
+
+
+def compiled_law(plant, controller, path: str = "auto") -> LinearLaw | None:
+    """The :class:`LinearLaw` the compiled path runs, or None for the generic loop.
+
+    The compiled path needs the exact :class:`LinearPlant` (not a subclass or another
+    :class:`Plant`) and a :class:`LinearController` whose current configuration is LTI
+    (for example an MPC without constraints). ``path="generic"`` always returns None;
+    ``path="compiled"`` raises when the compiled path cannot run.
+    """
+    if path not in PATHS:
+        raise ValueError(f"The 'path' parameter of simulate must be one of {PATHS}. "
+                         f"Got {path!r} instead.")
+    if path == "generic":
+        return None
+    law, why = None, None
+    if type(plant) is not LinearPlant:
+        why = f"the plant is a {type(plant).__name__}, not an lfc.sim.LinearPlant"
+    elif controller is None:
+        law = LinearLaw.none(plant.n_areas)
+    elif not isinstance(controller, LinearController):
+        why = f"{controller.describe()} is not an lfc.sim.LinearController"
+    else:
+        law = controller.linear_law()
+        if law is None:
+            why = f"{controller.describe()} is not a linear time-invariant law"
+    if law is None and path == "compiled":
+        raise ValueError(f"The 'path' parameter of simulate is 'compiled' but {why}; "
+                         f"use path='auto' or 'generic'.")
+    return law
+
+
+def run_compiled(plant: LinearPlant, law: LinearLaw, load: np.ndarray, ratio: int,
+                 has_controller: bool, t: np.ndarray, controller_name: str = "the controller"):
+    """Run :func:`~lfc.sim.compiled.fused_loop`; returns states (n_steps, 4N) and ΔPc.
+
+    Raises
+    ------
+    SimulationDiverged
+        At the first step whose state is non-finite or beyond the divergence bound.
+    FloatingPointError
+        If the control law produced a non-finite ΔPc.
+    """
+    Ad, Bc, Bl = plant.discrete_matrices()
+    n, n_steps = plant.n_areas, len(t)
+    low, high = np.full(n, -np.inf), np.full(n, np.inf)
+    if plant.control_limits is not None and has_controller:
+        low[:], high[:] = plant.control_limits
+    grc = -1.0 if plant.generation_rate_limit is None else plant.generation_rate_limit * plant.dt
+    X = np.empty((n_steps, 4 * n))
+    U = np.empty((n_steps, n))
+    status, k = fused_loop(Ad, Bc, Bl, plant.system.bias, load,
+                           int(ratio) if has_controller else n_steps, law.kind == "pi",
+                           law.proportional_gain, law.integral_gain, law.sample_time,
+                           law.state_gain, law.output_gain, law.velocity, low, high,
+                           float(grc), float(plant.divergence_bound), X, U)
+    if status == DIVERGED:
+        row = X[k].reshape(n, 4).T                                 # (4, n_areas)
+        _check_divergence(plant, row[None], t[k:k + 1])
+    elif status != 0:
+        raise FloatingPointError(f"{controller_name} (compiled law) returned a non-finite "
+                                 f"control at t = {t[k]:g} s")
+    return X, U
 
 
 def simulate(system, controller=None,
@@ -39,12 +169,19 @@ def simulate(system, controller=None,
              dt: float | None = None, *, plant: Plant | None = None,
              generation_rate_limit: float | None = None,
              control_limits: tuple[float, float] | None = None,
-             metadata: dict | None = None) -> Trace:
+             metadata: dict | None = None, path: str = "auto") -> Trace:
     """Simulate ``system`` under ``controller`` and a load ``disturbance``, eqs. (3.12)-(3.13).
 
     The plant is the state-space model (3.12) with ΔPc = w and ΔPL = u of the thesis's
     notation, advanced exactly between samples; the controller closes the loop on the
     measurements of (3.13) (ACE (3.11), Δf, ΔPtie, ΔPm, ΔPg).
+
+    Two paths give the same trace to rounding. When the plant is a :class:`LinearPlant`
+    and the controller a linear time-invariant law (:class:`~lfc.sim.compiled.LinearController`
+    with a law: PI, unconstrained MPC and Laguerre MPC), plant and controller run fused in
+    compiled code (:mod:`lfc.sim.compiled`); otherwise (IMC, constrained MPC, any other
+    controller or plant) the generic Python loop calls the controller at every sample.
+    ``Trace.metadata["path"]`` says which ran.
 
     Parameters
     ----------
@@ -55,7 +192,8 @@ def simulate(system, controller=None,
     disturbance : Disturbance or None
         Load change ΔPL(t); None means no disturbance.
     t_end : float
-        Final time [s]. The trace has ``round(t_end / dt) + 1`` samples from t = 0.
+        Final time [s]. The trace has ``round(t_end / dt) + 1`` samples from t = 0; it must
+        fit :data:`MAX_TRACE_BYTES`.
     dt : float, default 0.01
         Plant step [s]; the controller's sample time must be a multiple of it.
     plant : Plant, optional
@@ -66,18 +204,28 @@ def simulate(system, controller=None,
         Passed to :class:`LinearPlant`.
     metadata : dict, optional
         Extra entries for ``Trace.metadata`` (e.g. the case name).
+    path : {"auto", "compiled", "generic"}, default "auto"
+        "auto" takes the compiled path when it applies; "generic" forces the Python loop
+        (the reference); "compiled" raises if the compiled path does not apply.
 
     Returns
     -------
     Trace
         Row k holds the state at ``t[k]`` and the control and load applied over
-        ``[t[k], t[k] + dt)``.
+        ``[t[k], t[k] + dt)``. ``metadata["path"]`` is "compiled" or "generic". On the
+        compiled path the controller is not called (it is left reset, its
+        ``compute_times_`` empty) and ``metadata["controller_compute_time"]`` is NaN: the
+        controller's share of the fused loop is not separable.
 
     Raises
     ------
     SimulationDiverged
-        If a state becomes non-finite or exceeds the plant's divergence bound; the message
-        names the time and the signal.
+        At the first step where a state is non-finite or exceeds the plant's divergence
+        bound (the message names the time and the signal), or where the plant returns or
+        measures a non-finite value (the message names the plant).
+    ValueError
+        If the disturbance returns a non-finite load (the message names it and the time),
+        or the trace would exceed :data:`MAX_TRACE_BYTES`.
     """
     if plant is None:
         plant = LinearPlant(system, 0.01 if dt is None else dt,
@@ -106,35 +254,26 @@ def simulate(system, controller=None,
         if ratio < 1 or abs(ratio * dt - controller.sample_time) > 1e-9 * max(1.0, ratio):
             raise ValueError(f"controller sample time {controller.sample_time:g} s is not a "
                              f"multiple of the plant step dt = {dt:g} s")
+    n_steps = check_trace_size(t_end, dt, n_areas, "simulate")
+    law = compiled_law(plant, controller, path)
+    if controller is not None:
         controller.reset()
-    n_steps = int(round(t_end / dt)) + 1
     t = np.arange(n_steps) * dt
     load = disturbance.sample(t)
-    record = np.empty((n_steps, 4, n_areas))
-    u_applied = np.zeros((n_steps, n_areas))
-    u = np.zeros(n_areas)
+    check_load(load, t, disturbance, n_areas)
     start = time.perf_counter()
-    plant.reset()
-    record[0] = np.stack([getattr(plant.measure(), s) for s in RECORD_SIGNALS])
-    # Between controller samples the held control lets the plant advance a block of steps.
-    stride = ratio if controller is not None else n_steps
-    # Divergence is checked on the recorded rows every `check_every` steps (and at the end),
-    # so the check costs little even when the controller runs at every plant step.
-    check_every = max(stride, 100)
-    checked = 1
-    for k0 in range(0, n_steps, stride):
-        k1 = min(k0 + stride, n_steps)
-        if controller is not None:
-            u = plant.limit_control(controller.step(t[k0], plant.measure()))
-            controller.applied(u)
-        u_applied[k0:k1] = u
-        k_end = min(k1, n_steps - 1)
-        if k_end > k0:
-            record[k0 + 1:k_end + 1] = plant.advance(u, load[k0:k_end])
-            if k_end + 1 - checked >= check_every or k_end == n_steps - 1:
-                _check_divergence(plant, record[checked:k_end + 1], t[checked:k_end + 1])
-                checked = k_end + 1
+    if law is not None:
+        name = controller.describe() if controller is not None else "none"
+        X, u_applied = run_compiled(plant, law, load, ratio, controller is not None, t, name)
+        states = X.reshape(n_steps, n_areas, 4)
+        dpg, dpm, df, dptie = (states[:, :, s] for s in range(4))
+    else:
+        record, u_applied = _generic_loop(plant, controller, load, ratio, t)
+        dpg, dpm, df, dptie = (record[:, s, :] for s in range(4))
     wall = time.perf_counter() - start
+    compute_time = 0.0
+    if controller is not None:
+        compute_time = float(np.sum(controller.compute_times_)) if law is None else float("nan")
     meta = {
         "system": getattr(system, "name", None) if system is not None else None,
         "plant": plant.describe(),
@@ -144,10 +283,48 @@ def simulate(system, controller=None,
         "dt": dt,
         "t_end": float(t[-1]),
         "wall_time": wall,
-        "controller_compute_time": float(np.sum(controller.compute_times_)) if controller else 0.0,
+        "controller_compute_time": compute_time,
+        "path": "compiled" if law is not None else "generic",
     }
     meta.update(metadata or {})
     extras = controller.extras() if controller is not None and hasattr(controller, "extras") else {}
-    dpg, dpm, df, dptie = (record[:, s, :] for s in range(4))
     ace = plant.area_control_error(df, dptie)
-    return Trace(t, df, dpg, dpm, dptie, ace, u_applied, load, extras=extras, metadata=meta)
+    return Trace(t, np.ascontiguousarray(df), np.ascontiguousarray(dpg),
+                 np.ascontiguousarray(dpm), np.ascontiguousarray(dptie), ace, u_applied, load,
+                 extras=extras, metadata=meta)
+
+
+def _generic_loop(plant, controller, load: np.ndarray, ratio: int, t: np.ndarray):
+    """The reference loop: the controller is called at each sample, the plant advances the
+    held control over the steps in between; every block is checked for divergence before
+    the next controller call."""
+    n_steps, n_areas = load.shape
+    record = np.empty((n_steps, 4, n_areas))
+    u_applied = np.zeros((n_steps, n_areas))
+    u = np.zeros(n_areas)
+    bound = plant.divergence_bound if isinstance(plant, LinearPlant) else 1e6
+    plant.reset()
+    first = plant.measure()
+    record[0] = np.stack([getattr(first, s) for s in RECORD_SIGNALS])
+    _check_divergence(plant, record[:1], t[:1])
+    # Between controller samples the held control lets the plant advance a block of steps.
+    stride = ratio if controller is not None else n_steps
+    for k0 in range(0, n_steps, stride):
+        k1 = min(k0 + stride, n_steps)
+        if controller is not None:
+            measurement = plant.measure()
+            try:
+                request = controller.step(t[k0], measurement)
+            except FloatingPointError:
+                _check_measurement(plant, measurement, t[k0])   # blame the plant if it is
+                raise
+            u = plant.limit_control(request)
+            controller.applied(u)
+        u_applied[k0:k1] = u
+        k_end = min(k1, n_steps - 1)
+        if k_end > k0:
+            block = plant.advance(u, load[k0:k_end])
+            record[k0 + 1:k_end + 1] = block
+            if not float(np.abs(block).max()) <= bound:          # NaN fails the test too
+                _check_divergence(plant, block, t[k0 + 1:k_end + 1])
+    return record, u_applied

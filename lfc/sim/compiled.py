@@ -1,0 +1,222 @@
+"""The compiled closed loop: the exact linear plant fused with a discrete LTI controller.
+
+When the controller's law is a discrete linear time-invariant system from the plant state
+to ΔPc (the PI of Sec. 3.5a, the unconstrained classical MPC (4.10) and Laguerre MPC
+(4.22)-(4.23)), plant and controller form one linear recurrence with two nonlinearities
+(the amplitude limits on ΔPc with the controller's anti-windup, and the generation-rate
+constraint). :func:`fused_loop` runs that recurrence in machine code (numba, compiled on
+first use and cached on disk), instead of one Python call of the controller per sample.
+
+The recurrence, with x the plant state, ξ the controller state, ΔPL(k) the load and
+``ratio`` plant steps per controller sample:
+
+    at controller samples:  u_req = Ck ξ + Dk x,   u = clip(u_req, low, high)
+                            ξ ← Ak ξ + Bk x + Ek (u − u_req)      ("track" anti-windup)
+                            or conditional integration            ("conditional", the PI)
+    every plant step:       x ← Ad x + Bc u + Bl ΔPL(k)           (ZOH of (3.12))
+                            ΔPm clipped to ±GRC·dt per step        (optional)
+
+It is the same arithmetic as :func:`~lfc.sim.simulate` with
+:class:`~lfc.sim.plant.LinearPlant` and the controller's own ``step``/``applied``, in a
+different order of floating-point operations: the traces agree to rounding (tested to
+1e-12).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numba
+import numpy as np
+
+__all__ = ["LinearLaw", "LinearController", "fused_loop", "DIVERGED", "NONFINITE_CONTROL"]
+
+#: Status codes of :func:`fused_loop` besides 0 (completed).
+DIVERGED, NONFINITE_CONTROL = 1, 2
+
+_KINDS = ("pi", "incremental")
+
+
+@dataclass(frozen=True)
+class LinearLaw:
+    """A linear controller law in the arithmetic of the controller itself.
+
+    Two kinds cover the linear controllers of :mod:`lfc.control`; both equal their
+    ``as_state_space`` realisation in exact arithmetic, but are evaluated in the order the
+    controller evaluates them, so the compiled loop rounds like the generic one.
+
+    ``"pi"`` (Sec. 3.5a), per area i, with ACE_i = ΔPtie_i + β_i Δf_i (3.11):
+        u_req = Kp ACE + Ki I,  I ← I + Ts ACE; where the plant limited u
+        (|u_req − u| > 1e-12) and the step pushed further into the limit
+        (Ki · Ts ACE · (u_req − u) > 0) the step is undone (conditional integration).
+    ``"incremental"`` (MPC and Laguerre MPC, (4.22)-(4.23)):
+        Δu = −(Kx (x − x_prev) + Kz ACE) (velocity form) or −(Kx x + Kz u_prev) (input
+        form), u_req = u_prev + Δu; then x_prev ← x and u_prev ← u, the applied ΔPc.
+
+    Attributes
+    ----------
+    kind : {"pi", "incremental"}
+    proportional_gain, integral_gain : ndarray (n_areas,)
+        Kp, Ki of ``"pi"`` (zeros otherwise).
+    sample_time : float
+        Ts [s] of ``"pi"``.
+    state_gain : ndarray (n_areas, 4 n_areas)
+        Kx of ``"incremental"`` (block-diagonal for a decentralised MPC).
+    output_gain : ndarray (n_areas, n_areas)
+        Kz of ``"incremental"``, on the ACE (velocity form) or on u(k−1) (input form).
+    velocity : bool
+        Velocity (True) or input (False) augmentation of ``"incremental"``.
+    """
+
+    kind: str
+    proportional_gain: np.ndarray | None = None
+    integral_gain: np.ndarray | None = None
+    sample_time: float = 0.0
+    state_gain: np.ndarray | None = None
+    output_gain: np.ndarray | None = None
+    velocity: bool = True
+
+    def __post_init__(self):
+        if self.kind not in _KINDS:
+            raise ValueError(f"The 'kind' parameter of LinearLaw must be one of {_KINDS}. "
+                             f"Got {self.kind!r} instead.")
+        given = self.integral_gain if self.kind == "pi" else self.output_gain
+        if given is None:
+            raise ValueError(f"LinearLaw of kind {self.kind!r} needs its gains")
+        n = np.shape(given)[0]
+        shapes = {"proportional_gain": (n,), "integral_gain": (n,),
+                  "state_gain": (n, 4 * n), "output_gain": (n, n)}
+        for name, shape in shapes.items():
+            value = getattr(self, name)
+            value = np.zeros(shape) if value is None else np.array(value, dtype=float)
+            if value.shape != shape:
+                raise ValueError(f"The '{name}' parameter of LinearLaw must have shape "
+                                 f"{shape}. Got {value.shape} instead.")
+            if not np.all(np.isfinite(value)):
+                raise ValueError(f"The '{name}' parameter of LinearLaw contains NaN or inf.")
+            object.__setattr__(self, name, np.ascontiguousarray(value))
+        object.__setattr__(self, "sample_time", float(self.sample_time))
+        object.__setattr__(self, "velocity", bool(self.velocity))
+
+    @classmethod
+    def none(cls, n_areas: int) -> "LinearLaw":
+        """ΔPc = 0 (the uncontrolled system)."""
+        return cls("incremental", output_gain=np.zeros((n_areas, n_areas)))
+
+
+class LinearController:
+    """Mixin of the controllers whose law :func:`~lfc.sim.simulate` may run compiled.
+
+    A controller class inherits it and implements :meth:`linear_law`; ``simulate`` then
+    fuses it with a :class:`~lfc.sim.plant.LinearPlant` (``Trace.metadata["path"] ==
+    "compiled"``). Any other controller runs in the generic Python loop. The mixin adds no
+    requirement to the :class:`~lfc.control.Controller` interface.
+    """
+
+    def linear_law(self) -> LinearLaw | None:
+        """The law as a :class:`LinearLaw`, or None when it is not LTI in this configuration."""
+        raise NotImplementedError
+
+
+@numba.njit(cache=True, nogil=True)
+def fused_loop(Ad, Bc, Bl, bias, load, ratio, pi_law, Kp, Ki, Ts, Kx, Kz, velocity,
+               low, high, grc_step, bound, X, U):  # pragma: no cover - compiled
+    """Run the fused closed loop; write the states into X and the applied ΔPc into U.
+
+    Parameters
+    ----------
+    Ad, Bc, Bl : ndarray
+        ZOH plant x(k+1) = Ad x(k) + Bc ΔPc(k) + Bl ΔPL(k) at the plant step, state
+        ordered [ΔPg, ΔPm, Δf, ΔPtie] per area.
+    bias : ndarray (n_areas,)
+        β of the ACE (3.11).
+    load : ndarray (n_steps, n_areas)
+        ΔPL held over each step.
+    ratio : int
+        Plant steps per controller sample.
+    pi_law : bool
+        True: the ``"pi"`` law (Kp, Ki, Ts); False: ``"incremental"`` (Kx, Kz, velocity).
+    low, high : ndarray (n_areas,)
+        Amplitude limits on ΔPc (±inf when absent).
+    grc_step : float
+        Largest |ΔPm(k+1) − ΔPm(k)| (GRC · dt); <= 0 disables the constraint.
+    bound : float
+        Divergence bound on |x|.
+    X : ndarray (n_steps, 4 n_areas), out
+    U : ndarray (n_steps, n_areas), out
+
+    Returns
+    -------
+    (status, k)
+        status 0: completed; :data:`DIVERGED`: row k of X is non-finite or beyond the bound
+        (the loop stops there); :data:`NONFINITE_CONTROL`: the control at step k was not
+        finite.
+    """
+    n_steps = load.shape[0]
+    n = Ad.shape[0]
+    m = Bc.shape[1]
+    x = np.zeros(n)
+    x_prev = np.zeros(n)
+    x_new = np.zeros(n)
+    ace = np.zeros(m)
+    integral = np.zeros(m)
+    u = np.zeros(m)
+    u_new = np.zeros(m)
+    X[0, :] = x
+    for k in range(n_steps):
+        if k % ratio == 0:
+            for i in range(m):
+                ace[i] = x[4 * i + 3] + bias[i] * x[4 * i + 2]        # ACE (3.11)
+            for i in range(m):
+                if pi_law:
+                    u_req = Kp[i] * ace[i] + Ki[i] * integral[i]
+                    inc = Ts * ace[i]
+                    integral[i] = integral[i] + inc                  # forward Euler
+                else:
+                    s = 0.0
+                    for j in range(n):
+                        s += Kx[i, j] * (x[j] - x_prev[j] if velocity else x[j])
+                    for j in range(m):
+                        s += Kz[i, j] * (ace[j] if velocity else u[j])
+                    u_req = u[i] - s                                 # u(k−1) + Δu (4.23)
+                    inc = 0.0
+                if not np.isfinite(u_req):
+                    return NONFINITE_CONTROL, k
+                applied = min(max(u_req, low[i]), high[i])
+                if pi_law:
+                    excess = u_req - applied
+                    if abs(excess) > 1e-12 and Ki[i] * inc * excess > 0.0:
+                        integral[i] = integral[i] - inc              # conditional integration
+                u_new[i] = applied
+            for i in range(m):
+                u[i] = u_new[i]                                      # u(k), the applied ΔPc
+            for j in range(n):
+                x_prev[j] = x[j]
+        for i in range(m):
+            U[k, i] = u[i]
+        if k == n_steps - 1:
+            break
+        for i in range(n):
+            s = 0.0
+            for j in range(n):
+                s += Ad[i, j] * x[j]
+            f = 0.0
+            for j in range(m):
+                f += Bl[i, j] * load[k, j]
+            g = 0.0
+            for j in range(m):
+                g += Bc[i, j] * u[j]
+            x_new[i] = s + (f + g)
+        if grc_step > 0.0:
+            for i in range(1, n, 4):                                 # ΔPm of each area
+                d = x_new[i] - x[i]
+                x_new[i] = x[i] + min(max(d, -grc_step), grc_step)
+        bad = False
+        for i in range(n):
+            x[i] = x_new[i]
+            X[k + 1, i] = x_new[i]
+            if not abs(x_new[i]) <= bound:                          # also catches NaN
+                bad = True
+        if bad:
+            return DIVERGED, k + 1
+    return 0, n_steps - 1
