@@ -149,3 +149,95 @@ def test_plant_arguments_are_not_silently_ignored(three_area):
     with pytest.raises(ValueError, match="control_limits"):
         lfc.simulate(None, None, None, t_end=1.0, plant=plant, control_limits=(-1, 1))
     assert lfc.simulate(None, None, None, t_end=1.0, plant=plant).metadata["dt"] == 0.01
+
+
+# --- reliability: divergence at its step, non-finite sources named, refused sizes -------------
+
+
+@pytest.mark.parametrize("path", ["compiled", "generic"])
+def test_divergence_is_caught_at_the_step_it_happens(three_area, path):
+    # Kp = 1e8 on the ACE: the governor output passes the 1e6 bound on the third step.
+    # Independent reference: the same plant iterated by hand under u = Kp ACE.
+    from lfc.control import PI
+    pi = PI(three_area, proportional_gain=1e8)
+    plant = LinearPlant(three_area, 0.01)
+    Ad, Bc, Bl = plant.discrete_matrices()
+    x, k, load = np.zeros(12), 0, np.full(3, 0.1)
+    while np.max(np.abs(x)) <= 1e6:
+        x = Ad @ x + Bc @ (1e8 * (plant.ace_matrix @ x)) + Bl @ load
+        k += 1
+    with pytest.raises(SimulationDiverged, match=rf"diverged at t = {k * 0.01:.4g} s: \w+ of area"):
+        lfc.simulate(three_area, pi, lfc.disturbance.step([0.1] * 3), t_end=10.0, path=path)
+
+
+class NaNLoad(lfc.disturbance.Disturbance):
+    n_areas = 3
+
+    def sample(self, t):
+        out = np.zeros((len(t), 3))
+        out[t >= 0.5, 1] = np.nan
+        return out
+
+    def describe(self):
+        return "broken load"
+
+
+@pytest.mark.parametrize("path", ["compiled", "generic"])
+def test_non_finite_disturbance_is_named(three_area, path):
+    from lfc.control import PI
+    with pytest.raises(ValueError, match=r"disturbance 'broken load' returned a non-finite "
+                                         r"load ΔPL = nan in area 2 at t = 0.5 s"):
+        lfc.simulate(three_area, PI(three_area), NaNLoad(), t_end=2.0, path=path)
+
+
+class NaNPlant(LinearPlant):
+    """A plant whose output or measurement turns NaN at t >= 0.2 s."""
+
+    def __init__(self, system, where):
+        super().__init__(system, 0.01)
+        self.where, self.k = where, 0
+
+    def reset(self):
+        super().reset()
+        self.k = 0
+
+    def advance(self, control, loads):
+        out = super().advance(control, loads)
+        self.k += len(loads)
+        if self.where == "advance" and self.k >= 20:
+            out = out.copy()
+            out[-1, 1, 0] = np.nan
+        return out
+
+    def measure(self):
+        m = super().measure()
+        if self.where == "measure" and self.k >= 20:
+            return m._replace(ace=np.array([0.0, np.inf, 0.0]))
+        return m
+
+
+@pytest.mark.filterwarnings("ignore:invalid value:RuntimeWarning")   # 0 * inf in the PI
+def test_non_finite_plant_output_is_blamed_on_the_plant(three_area):
+    from lfc.control import PI
+    with pytest.raises(SimulationDiverged, match=r"plant \(.*\) returned a non-finite output "
+                                                 r"at t = 0.2 s: dPm of area 1 is nan"):
+        lfc.simulate(None, PI(three_area), None, t_end=1.0, plant=NaNPlant(three_area, "advance"))
+    with pytest.raises(SimulationDiverged, match=r"plant \(.*\) measured a non-finite ace = inf "
+                                                 r"in area 2 at t = 0.2 s"):
+        lfc.simulate(None, PI(three_area), None, t_end=1.0, plant=NaNPlant(three_area, "measure"))
+
+
+def test_non_finite_discretised_plant_is_refused(three_area):
+    absurd = three_area.with_areas(damping=[1e300, 0.016, 0.015])
+    with pytest.raises(ValueError, match="'system' parameter of LinearPlant gives a non-finite "
+                                         "discretised plant"):
+        LinearPlant(absurd, 0.01)
+
+
+def test_trace_too_large_for_memory_is_refused_before_allocating(three_area):
+    from lfc.sim.simulate import MAX_TRACE_BYTES, trace_bytes
+    with pytest.raises(ValueError, match=r"'t_end' parameter of simulate asks for "
+                                         r"100,000,000,001 samples.*MAX_TRACE_BYTES = 4 GiB"):
+        lfc.simulate(three_area, None, None, t_end=1e9, dt=0.01)
+    # the bound is the documented one, and the 300 s thesis run is far below it
+    assert trace_bytes(30001, 3) < MAX_TRACE_BYTES == 4 * 2 ** 30
