@@ -134,3 +134,36 @@ def test_shape_and_parameter_errors():
         hildreth(np.eye(2), np.zeros(2), np.eye(2), np.ones(2), max_iter=0)
     with pytest.raises(ValueError, match="tol"):
         hildreth(np.eye(2), np.zeros(2), np.eye(2), np.ones(2), tol=-1.0)
+
+
+# --- compiled iteration against the Python reference -------------------------------------------
+
+from hypothesis import given, settings, strategies as st  # noqa: E402
+
+
+@settings(max_examples=60, deadline=None)
+@given(seed=st.integers(0, 2 ** 32 - 1), n=st.integers(1, 6), n_con=st.integers(1, 10),
+       feasible=st.booleans(), max_iter=st.sampled_from([3, 50, 500]))
+def test_compiled_hildreth_equals_the_python_iteration(seed, n, n_con, feasible, max_iter):
+    rng = np.random.default_rng(seed)
+    E, F, M, gamma = random_qp(rng, n, n_con)
+    if not feasible:      # two opposite half-spaces that cannot both hold: Mx <= g, −Mx <= −g − 1
+        M = np.vstack([M, -M[:1]])
+        gamma = np.concatenate([gamma, [-gamma[0] - 1.0]])
+    fast = hildreth(E, F, M, gamma, max_iter=max_iter)
+    ref = hildreth(E, F, M, gamma, max_iter=max_iter, compiled=False)
+    np.testing.assert_allclose(fast.x, ref.x, rtol=0, atol=1e-12 * max(1.0, np.abs(ref.x).max()))
+    np.testing.assert_allclose(fast.lambda_, ref.lambda_, rtol=0,
+                               atol=1e-12 * max(1.0, np.abs(ref.lambda_).max()))
+    assert (fast.converged, fast.n_iter, fast.message) == (ref.converged, ref.n_iter, ref.message)
+    np.testing.assert_array_equal(fast.active, ref.active)
+    if not feasible:
+        assert not fast.converged
+
+
+def test_compiled_hildreth_reports_a_zero_row_and_no_constraints():
+    E, F = np.eye(2), np.array([1.0, 0.0])
+    for M, gamma in ((np.zeros((1, 2)), np.array([-1.0])), (np.zeros((0, 2)), np.zeros(0))):
+        fast, ref = hildreth(E, F, M, gamma), hildreth(E, F, M, gamma, compiled=False)
+        assert (fast.converged, fast.message) == (ref.converged, ref.message)
+        np.testing.assert_array_equal(fast.x, ref.x)

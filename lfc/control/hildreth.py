@@ -22,6 +22,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+import numba
 import numpy as np
 import scipy.linalg
 
@@ -110,7 +111,7 @@ def _check_qp(E, F, M, gamma):
 
 
 def hildreth(E, F, M, gamma, *, max_iter: int = 500, tol: float = 1e-10,
-             feas_tol: float = 1e-9) -> HildrethResult:
+             feas_tol: float = 1e-9, compiled: bool = True) -> HildrethResult:
     """Solve min ½xᵀEx + xᵀF s.t. Mx <= γ by Hildreth's procedure, eqs. (4.24)-(4.28).
 
     The unconstrained optimum x = −E⁻¹F is tried first and returned if it is feasible
@@ -139,6 +140,9 @@ def hildreth(E, F, M, gamma, *, max_iter: int = 500, tol: float = 1e-10,
         Tolerance on the multiplier change per sweep.
     feas_tol : float, default 1e-9
         Primal feasibility / complementarity tolerance, relative to max(1, max |γ|).
+    compiled : bool, default True
+        Run the sweeps in compiled code (numba, cached on disk); False runs the Python
+        reference implementation of the same iteration (equal to rounding).
 
     Returns
     -------
@@ -166,12 +170,126 @@ def hildreth(E, F, M, gamma, *, max_iter: int = 500, tol: float = 1e-10,
     E_inv_Mt = scipy.linalg.cho_solve(chol, M.T, check_finite=False)
     return _hildreth_factored(E_inv_F, E_inv_Mt, M, gamma, M @ E_inv_Mt,
                               max_iter=int(max_iter), tol=float(tol),
-                              feas_tol=float(feas_tol))
+                              feas_tol=float(feas_tol), compiled=bool(compiled))
 
 
 def _hildreth_factored(E_inv_F, E_inv_Mt, M, gamma, H, *, max_iter, tol,
-                       feas_tol=1e-9) -> HildrethResult:
+                       feas_tol=1e-9, compiled=True) -> HildrethResult:
     """Hildreth's iteration with E⁻¹F, E⁻¹Mᵀ and H = M E⁻¹ Mᵀ precomputed (no validation)."""
+    if not compiled:
+        return _hildreth_python(E_inv_F, E_inv_Mt, M, gamma, H, max_iter=max_iter, tol=tol,
+                                feas_tol=feas_tol)
+    x, lam, status, n_iter, viol, converged = hildreth_kernel(
+        np.ascontiguousarray(E_inv_F, dtype=float), np.ascontiguousarray(E_inv_Mt, dtype=float),
+        np.ascontiguousarray(M, dtype=float), np.ascontiguousarray(gamma, dtype=float),
+        np.ascontiguousarray(H, dtype=float), int(max_iter), float(tol), float(feas_tol))
+    if status == _MULTIPLIERS and not converged:
+        message = f"multipliers converged but the KKT conditions fail (violation {viol:.3g})"
+    elif status == _NOT_CONVERGED:
+        message = f"not converged in {max_iter} sweeps"
+    else:
+        message = _MESSAGES[status]
+    return HildrethResult(x, lam, bool(converged), int(n_iter), lam > 0.0, float(viol), message)
+
+
+# Why :func:`hildreth_kernel` stopped.
+(_NO_CONSTRAINTS, _FREE_OPTIMUM, _KKT, _MULTIPLIERS, _NOT_CONVERGED, _DIVERGED,
+ _ZERO_ROW) = range(7)
+_MESSAGES = {
+    _NO_CONSTRAINTS: "no constraints",
+    _FREE_OPTIMUM: "unconstrained optimum is feasible",
+    _KKT: "converged (KKT conditions hold)",
+    _MULTIPLIERS: "multipliers converged",
+    _DIVERGED: "multipliers diverge: the constraints are infeasible",
+    _ZERO_ROW: "infeasible: a constraint row of M is zero but its γ is negative",
+}
+
+
+@numba.njit(cache=True, nogil=True)
+def hildreth_kernel(E_inv_F, E_inv_Mt, M, gamma, H, max_iter, tol,
+                    feas_tol):  # pragma: no cover - compiled
+    """Compiled Hildreth iteration, the same arithmetic as :func:`_hildreth_python`.
+
+    Returns
+    -------
+    (x, lambda, status, n_iter, max_violation, kkt)
+        ``status`` is why the iteration stopped (one of the exit states above); ``kkt``
+        whether the final x satisfies the KKT conditions to the tolerance, which is the
+        result's ``converged`` for the iterating states.
+    """
+    n_con, n = M.shape
+    g_max = 0.0
+    for i in range(n_con):
+        g_max = max(g_max, abs(gamma[i]))
+    feas = feas_tol * max(1.0, g_max)
+    x0 = -E_inv_F
+    lam = np.zeros(n_con)
+    if n_con == 0:
+        return x0, lam, _NO_CONSTRAINTS, 0, 0.0, True
+    viol0 = M @ x0 - gamma
+    if np.all(viol0 <= feas):
+        return x0, lam, _FREE_OPTIMUM, 0, max(0.0, viol0.max()), True
+    K = gamma + M @ E_inv_F                                   # K = γ + M E⁻¹ F
+    h_diag = np.diag(H).copy()
+    h_scale = 1.0
+    for i in range(n_con):
+        h_scale = max(h_scale, abs(h_diag[i]))
+    skip = h_diag <= 1e-14 * h_scale
+    for i in range(n_con):
+        if skip[i] and gamma[i] < -feas:
+            return x0, lam, _ZERO_ROW, 0, max(0.0, viol0.max()), False
+    v = K.copy()
+    k_max = 1.0
+    for i in range(n_con):
+        k_max = max(k_max, abs(K[i]))
+    blowup = 1e12 * k_max
+    status, n_iter = _NOT_CONVERGED, 0
+    for sweep in range(1, max_iter + 1):
+        n_iter = sweep
+        change = 0.0
+        for i in range(n_con):
+            if skip[i]:
+                continue
+            old = lam[i]
+            w = old - v[i] / h_diag[i]            # Wang (2009) eq. 2.44
+            new = w if w > 0.0 else 0.0
+            d = new - old
+            if d != 0.0:
+                lam[i] = new
+                for j in range(n_con):
+                    v[j] += d * H[j, i]
+                d = abs(d)
+                if d > change:
+                    change = d
+        big = lam.max()
+        if not np.isfinite(big) or big > blowup:
+            status = _DIVERGED
+            break
+        kkt = v.min() >= -feas
+        if kkt:
+            for i in range(n_con):
+                if lam[i] > 0.0 and v[i] > feas:
+                    kkt = False
+                    break
+        if kkt:
+            status = _KKT
+            break
+        if change <= tol * max(1.0, big):
+            status = _MULTIPLIERS
+            break
+    x = -E_inv_F - E_inv_Mt @ lam                             # x = −E⁻¹(F + Mᵀλ*), (4.27)
+    slack = gamma - M @ x
+    viol = max(0.0, -slack.min())
+    ok = viol <= feas
+    for i in range(n_con):
+        if lam[i] > 0.0 and slack[i] > feas:
+            ok = False
+    return x, lam, status, n_iter, viol, ok
+
+
+def _hildreth_python(E_inv_F, E_inv_Mt, M, gamma, H, *, max_iter, tol,
+                     feas_tol=1e-9) -> HildrethResult:
+    """The reference Python implementation of Hildreth's iteration (see :func:`hildreth`)."""
     n_con = M.shape[0]
     feas = feas_tol * max(1.0, float(np.max(np.abs(gamma), initial=0.0)))
     x0 = -E_inv_F                                             # unconstrained optimum
