@@ -11,11 +11,13 @@ Layers, imports pointing one way: :mod:`lfc.study` (the thesis) → :mod:`lfc.an
 
 from .analysis import metrics
 from .model import Area, PowerSystem, SystemFileError, load_system
-from .sim import LinearPlant, Plant, Series, SimulationDiverged, Trace, disturbance, simulate
+from .sim import (BatchTrace, LinearPlant, Plant, Series, SimulationDiverged, Trace, disturbance,
+                  perturbed_systems, simulate, simulate_batch)
 
 __all__ = [
     "Area", "PowerSystem", "SystemFileError", "load_system",
-    "Plant", "LinearPlant", "SimulationDiverged", "simulate",
+    "Plant", "LinearPlant", "SimulationDiverged", "simulate", "simulate_batch",
+    "perturbed_systems", "BatchTrace",
     "Trace", "Series", "disturbance", "metrics",
 ]
 __version__ = "0.1.0"

@@ -120,8 +120,8 @@ class LinearController:
 
 @numba.njit(cache=True, nogil=True)
 def fused_loop(Ad, Bc, Bl, bias, load, ratio, pi_law, Kp, Ki, Ts, Kx, Kz, velocity,
-               low, high, grc_step, bound, X, U):  # pragma: no cover - compiled
-    """Run the fused closed loop; write the states into X and the applied ΔPc into U.
+               low, high, grc_step, bound, out, U):  # pragma: no cover - compiled
+    """Run the fused closed loop; write the signals into ``out`` and the applied ΔPc into U.
 
     Parameters
     ----------
@@ -142,15 +142,16 @@ def fused_loop(Ad, Bc, Bl, bias, load, ratio, pi_law, Kp, Ki, Ts, Kx, Kz, veloci
         Largest |ΔPm(k+1) − ΔPm(k)| (GRC · dt); <= 0 disables the constraint.
     bound : float
         Divergence bound on |x|.
-    X : ndarray (n_steps, 4 n_areas), out
+    out : ndarray (5, n_steps, n_areas), out
+        ΔPg, ΔPm, Δf, ΔPtie (the state, :data:`~lfc.sim.plant.RECORD_SIGNALS` order) and ACE.
     U : ndarray (n_steps, n_areas), out
 
     Returns
     -------
     (status, k)
-        status 0: completed; :data:`DIVERGED`: row k of X is non-finite or beyond the bound
-        (the loop stops there); :data:`NONFINITE_CONTROL`: the control at step k was not
-        finite.
+        status 0: completed; :data:`DIVERGED`: the state at step k is non-finite or beyond
+        the bound (the loop stops there, rows after k are not written);
+        :data:`NONFINITE_CONTROL`: the control at step k was not finite.
     """
     n_steps = load.shape[0]
     n = Ad.shape[0]
@@ -162,7 +163,9 @@ def fused_loop(Ad, Bc, Bl, bias, load, ratio, pi_law, Kp, Ki, Ts, Kx, Kz, veloci
     integral = np.zeros(m)
     u = np.zeros(m)
     u_new = np.zeros(m)
-    X[0, :] = x
+    for i in range(m):
+        for s in range(5):
+            out[s, 0, i] = 0.0
     for k in range(n_steps):
         if k % ratio == 0:
             for i in range(m):
@@ -214,9 +217,11 @@ def fused_loop(Ad, Bc, Bl, bias, load, ratio, pi_law, Kp, Ki, Ts, Kx, Kz, veloci
         bad = False
         for i in range(n):
             x[i] = x_new[i]
-            X[k + 1, i] = x_new[i]
+            out[i % 4, k + 1, i // 4] = x_new[i]
             if not abs(x_new[i]) <= bound:                          # also catches NaN
                 bad = True
+        for i in range(m):
+            out[4, k + 1, i] = x[4 * i + 3] + bias[i] * x[4 * i + 2]  # ACE (3.11)
         if bad:
             return DIVERGED, k + 1
     return 0, n_steps - 1

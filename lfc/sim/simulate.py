@@ -133,7 +133,8 @@ def compiled_law(plant, controller, path: str = "auto") -> LinearLaw | None:
 
 def run_compiled(plant: LinearPlant, law: LinearLaw, load: np.ndarray, ratio: int,
                  has_controller: bool, t: np.ndarray, controller_name: str = "the controller"):
-    """Run :func:`~lfc.sim.compiled.fused_loop`; returns states (n_steps, 4N) and ΔPc.
+    """Run :func:`~lfc.sim.compiled.fused_loop`; returns the signals ΔPg, ΔPm, Δf, ΔPtie,
+    ACE stacked (5, n_steps, n_areas) and the applied ΔPc (n_steps, n_areas).
 
     Raises
     ------
@@ -148,20 +149,19 @@ def run_compiled(plant: LinearPlant, law: LinearLaw, load: np.ndarray, ratio: in
     if plant.control_limits is not None and has_controller:
         low[:], high[:] = plant.control_limits
     grc = -1.0 if plant.generation_rate_limit is None else plant.generation_rate_limit * plant.dt
-    X = np.empty((n_steps, 4 * n))
+    out = np.empty((5, n_steps, n))
     U = np.empty((n_steps, n))
     status, k = fused_loop(Ad, Bc, Bl, plant.system.bias, load,
                            int(ratio) if has_controller else n_steps, law.kind == "pi",
                            law.proportional_gain, law.integral_gain, law.sample_time,
                            law.state_gain, law.output_gain, law.velocity, low, high,
-                           float(grc), float(plant.divergence_bound), X, U)
+                           float(grc), float(plant.divergence_bound), out, U)
     if status == DIVERGED:
-        row = X[k].reshape(n, 4).T                                 # (4, n_areas)
-        _check_divergence(plant, row[None], t[k:k + 1])
+        _check_divergence(plant, out[None, :4, k], t[k:k + 1])
     elif status != 0:
         raise FloatingPointError(f"{controller_name} (compiled law) returned a non-finite "
                                  f"control at t = {t[k]:g} s")
-    return X, U
+    return out, U
 
 
 def simulate(system, controller=None,
@@ -264,12 +264,12 @@ def simulate(system, controller=None,
     start = time.perf_counter()
     if law is not None:
         name = controller.describe() if controller is not None else "none"
-        X, u_applied = run_compiled(plant, law, load, ratio, controller is not None, t, name)
-        states = X.reshape(n_steps, n_areas, 4)
-        dpg, dpm, df, dptie = (states[:, :, s] for s in range(4))
+        out, u_applied = run_compiled(plant, law, load, ratio, controller is not None, t, name)
+        dpg, dpm, df, dptie, ace = out
     else:
         record, u_applied = _generic_loop(plant, controller, load, ratio, t)
         dpg, dpm, df, dptie = (record[:, s, :] for s in range(4))
+        ace = plant.area_control_error(df, dptie)
     wall = time.perf_counter() - start
     compute_time = 0.0
     if controller is not None:
@@ -288,10 +288,7 @@ def simulate(system, controller=None,
     }
     meta.update(metadata or {})
     extras = controller.extras() if controller is not None and hasattr(controller, "extras") else {}
-    ace = plant.area_control_error(df, dptie)
-    return Trace(t, np.ascontiguousarray(df), np.ascontiguousarray(dpg),
-                 np.ascontiguousarray(dpm), np.ascontiguousarray(dptie), ace, u_applied, load,
-                 extras=extras, metadata=meta)
+    return Trace(t, df, dpg, dpm, dptie, ace, u_applied, load, extras=extras, metadata=meta)
 
 
 def _generic_loop(plant, controller, load: np.ndarray, ratio: int, t: np.ndarray):

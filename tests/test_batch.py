@@ -1,0 +1,99 @@
+"""Batched scenarios: scenario k equals the single run, metrics vectorised over the batch,
+perturbed plants from one seed, divergence recorded per scenario."""
+
+import numpy as np
+import pytest
+
+import lfc
+from lfc.analysis import metrics
+from lfc.control import PI, Constraints, LaguerreMPC
+from lfc.sim import SimulationDiverged, perturbed_systems, simulate_batch
+
+SIGNALS = ("df", "dPg", "dPm", "dPtie", "ace", "u", "dPL")
+
+
+@pytest.fixture(scope="module")
+def system():
+    from conftest import THREE_AREA
+    return lfc.load_system(THREE_AREA)
+
+
+def _loads(n):
+    return [lfc.disturbance.step([0.1 + 0.05 * k, 0.2, -0.1]) +
+            lfc.disturbance.noise(0.01, seed=k, n_areas=3) for k in range(n)]
+
+
+@pytest.mark.parametrize("make", ["pi", "laguerre", "constrained"])
+def test_scenario_k_equals_the_single_run(system, make):
+    plants = perturbed_systems(system, 3, 0.2, seed=11)
+    loads = _loads(3)
+    ctrl = {"pi": lambda: PI(system),
+            "laguerre": lambda: LaguerreMPC(system, a=0.3, N=4, prediction_horizon=30,
+                                            sample_time=0.1),
+            "constrained": lambda: LaguerreMPC(system, a=0.3, N=4, prediction_horizon=30,
+                                               sample_time=0.1,
+                                               constraints=Constraints(du_max=2e-3, du_min=-2e-3))
+            }[make]()
+    kw = dict(t_end=8.0, control_limits=(-0.25, 0.25), generation_rate_limit=0.5)
+    batch = simulate_batch(plants, ctrl, loads, **kw)
+    assert batch.signal("df").shape == (3, 801, 3)
+    for k in range(3):
+        single = lfc.simulate(plants[k], ctrl, loads[k], **kw)
+        generic = lfc.simulate(plants[k], ctrl, loads[k], path="generic", **kw)
+        assert batch.metadata[k]["path"] == single.metadata["path"]
+        for s in SIGNALS:
+            np.testing.assert_allclose(batch.signal(s)[k], single.signal(s), rtol=0, atol=1e-12)
+            np.testing.assert_allclose(batch.signal(s)[k], generic.signal(s), rtol=0, atol=1e-12)
+        np.testing.assert_array_equal(batch.scenario(k).df, batch.signal("df")[k])
+    assert batch.metadata[0]["path"] == ("generic" if make == "constrained" else "compiled")
+
+
+def test_metrics_are_vectorised_over_the_batch(system):
+    batch = simulate_batch(system, PI(system), _loads(4), t_end=20.0, signals=("df", "ace"))
+    nadir = batch.apply(metrics.peak_deviation, "df")
+    settle = batch.apply(metrics.settling_time, "ace", final=0.0, band=0.05)
+    assert nadir.shape == settle.shape == (4, 3)
+    for k in range(4):
+        np.testing.assert_array_equal(nadir[k], metrics.peak_deviation(batch.t, batch.signal("df")[k]))
+        np.testing.assert_array_equal(
+            settle[k], metrics.settling_time(batch.t, batch.signal("ace")[k], final=0.0, band=0.05))
+    with pytest.raises(KeyError, match="'u' was not recorded"):
+        batch.signal("u")
+
+
+def test_perturbed_plants_are_seeded_and_within_the_spread(system):
+    a = perturbed_systems(system, 50, 0.2, seed=3)
+    b = perturbed_systems(system, 50, 0.2, seed=3)
+    c = perturbed_systems(system, 50, 0.2, seed=4)
+    for field in ("inertia_2h", "damping", "governor_time_constant", "turbine_time_constant",
+                  "droop"):
+        ratio = np.array([p.parameter(field) for p in a]) / system.parameter(field)
+        assert np.all((ratio >= 0.8) & (ratio <= 1.2)) and ratio.std() > 0.05
+        np.testing.assert_array_equal([p.parameter(field) for p in b],
+                                      [p.parameter(field) for p in a])
+        assert not np.array_equal([p.parameter(field) for p in c], [p.parameter(field) for p in a])
+    np.testing.assert_array_equal(a[0].bias, system.bias)   # the operator's β is kept
+    with pytest.raises(ValueError, match="'spread' parameter of perturbed_systems must be < 1"):
+        perturbed_systems(system, 2, 1.5, seed=0)
+
+
+def test_divergence_is_raised_or_recorded_per_scenario(system):
+    gains = [PI(system), PI(system, proportional_gain=1e8), PI(system)]
+    load = lfc.disturbance.step([0.1] * 3)
+    with pytest.raises(SimulationDiverged, match="scenario 1: simulation diverged at t = 0.03 s"):
+        simulate_batch(system, gains, load, t_end=2.0)
+    batch = simulate_batch(system, gains, load, t_end=2.0, on_divergence="record")
+    np.testing.assert_array_equal(batch.diverged, [False, True, False])
+    assert "diverged at t = 0.03 s" in batch.messages[1]
+    nadir = batch.apply(metrics.peak_deviation, "df")
+    assert np.isnan(nadir[1]).all() and np.isfinite(nadir[[0, 2]]).all()
+
+
+def test_bad_batches_are_refused(system):
+    with pytest.raises(ValueError, match="must be non-empty and of one length"):
+        simulate_batch([system, system], [PI(system)] * 3, None, t_end=1.0)
+    with pytest.raises(ValueError, match=r"'t_end' parameter of simulate_batch asks for .* "
+                                         r"\(x 1000 scenario"):
+        simulate_batch([system] * 1000, PI(system), None, t_end=1e6)
+    with pytest.raises(ValueError, match="'signals' parameter of simulate_batch"):
+        simulate_batch(system, PI(system), None, t_end=1.0, signals=("nadir",))
