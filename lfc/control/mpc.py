@@ -472,7 +472,7 @@ class _PredictiveController(Controller, LinearController):
             E_inv_F[:qp["n_theta"]] = -theta_free
             res = _hildreth_factored(E_inv_F, qp["E_inv_Mt"], qp["M"], gamma, qp["H"],
                                      max_iter=self.qp_max_iter, tol=self.qp_tol,
-                                     feas_tol=self.qp_feas_tol)
+                                     feas_tol=self.qp_feas_tol, compiled=self.qp_compiled)
             active = True
             if res.converged:
                 du = d.T[:len(u_prev)] @ res.x[:qp["n_theta"]]
@@ -497,6 +497,8 @@ class _PredictiveController(Controller, LinearController):
     qp_max_iter = 2000
     qp_tol = 1e-12
     qp_feas_tol = 1e-8
+    #: Run Hildreth's sweeps compiled (numba); False runs the Python reference iteration.
+    qp_compiled = True
 
     # -- analysis ------------------------------------------------------------------------
     def _stacked_gains(self):

@@ -1,0 +1,182 @@
+"""Benchmark of the compiled closed loop, the compiled Hildreth QP and the batch dimension.
+
+The 300 s Table 3.6 sequence at dt = 0.01 s (30,000 plant steps), the controllers of
+``data/experiments/ch3.toml``. Every ratio is against a baseline measured in the same run:
+
+- the thesis's CPU time for its 300 s runs (PI 32.79 s, MPC 31.82 s, Sec. 3.5c);
+- the generic path (``lfc.simulate(..., path="generic")``, the Python loop);
+- python-control's ``forced_response`` of the same closed loop (the discrete closed-loop
+  matrix (4.21) of ``lfc.analysis.closed_loop`` with the load as input);
+- the fused-loop floor: a minimal numba recurrence z(k+1) = A_cl z(k) + B_cl ΔPL(k) of the
+  same closed loop, no limits, no checks, no Python around it;
+- the Python Hildreth iteration (``qp_compiled = False``) for the constrained MPC.
+
+Also printed: the numba compile cost (a fresh process with an empty cache) against the
+cached start. Run: ``.venv/bin/python benchmarks/bench_compiled.py``. Not a timed test.
+"""
+
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import control
+import numba
+import numpy as np
+
+import lfc
+from lfc.analysis.closed_loop import closed_loop_matrix
+from lfc.model import zoh
+from lfc.study.experiments import build_controller, load_experiment
+
+ROOT = Path(__file__).resolve().parents[1]
+REPEATS = 5
+THESIS_CPU = {"PI": 32.7930, "MPC": 31.8222}     # Sec. 3.5c, data/published/cpu_times.csv
+TABLE_3_6 = np.array([[0.01, 0, -0.02, 0, -0.03],  # areas x periods
+                      [0, 0.02, 0, 0, 0.03],
+                      [0, 0, 0, 0.02, 0]])
+N_BATCH = 1000
+
+
+@numba.njit(cache=True)
+def floor_loop(A_cl, B_cl, load, out):  # pragma: no cover - compiled
+    """z(k+1) = A_cl z(k) + B_cl ΔPL(k): the least work the closed loop needs per step."""
+    n = A_cl.shape[0]
+    z = np.zeros(n)
+    z_new = np.zeros(n)
+    for k in range(load.shape[0] - 1):
+        for i in range(n):
+            s = 0.0
+            for j in range(n):
+                s += A_cl[i, j] * z[j]
+            for j in range(load.shape[1]):
+                s += B_cl[i, j] * load[k, j]
+            z_new[i] = s
+        z[:] = z_new
+        out[k + 1] = z
+    return out
+
+
+def best(func, repeat=REPEATS):
+    times, out = [], None
+    for _ in range(repeat):
+        start = time.perf_counter()
+        out = func()
+        times.append(time.perf_counter() - start)
+    return min(times), out
+
+
+def ms(x):
+    return f"{1e3 * x:9.2f} ms"
+
+
+def row(label, ours, baselines):
+    cells = "  ".join(f"{name} {value / ours:8.1f}x" for name, value in baselines.items())
+    print(f"  {label:<34}{ms(ours)}   {cells}")
+
+
+def closed_loop_peer(system, ctrl, dist, t_end, dt):
+    """(A_cl, B_cl, step, load) of the closed loop at the controller's sample time."""
+    Ts = ctrl.sample_time
+    A_cl = closed_loop_matrix(system, ctrl)
+    A, _, Bl, _ = system.matrices()
+    _, Bl_d = zoh(A, Bl, Ts)
+    B_cl = np.vstack([Bl_d, np.zeros((A_cl.shape[0] - Bl_d.shape[0], Bl_d.shape[1]))])
+    t = np.arange(int(round(t_end / Ts)) + 1) * Ts
+    return A_cl, B_cl, Ts, t, dist.sample(t)
+
+
+def compile_cost():
+    """Seconds to import lfc and run a short PI simulation: empty cache, then cached."""
+    code = ("import time; s = time.perf_counter(); import lfc; from lfc.control import PI; "
+            "sy = lfc.load_system(%r); lfc.simulate(sy, PI(sy), None, 1.0); "
+            "print(time.perf_counter() - s)" % str(ROOT / "data" / "systems" / "three_area.toml"))
+    env = dict(os.environ, PYTHONPATH=str(ROOT) + os.pathsep + os.environ.get("PYTHONPATH", ""))
+    out = {}
+    with tempfile.TemporaryDirectory() as cache:
+        for label, extra in (("empty numba cache", {"NUMBA_CACHE_DIR": cache}),
+                             ("cached", {"NUMBA_CACHE_DIR": cache})):
+            res = subprocess.run([sys.executable, "-c", code], env={**env, **extra},
+                                 capture_output=True, text=True, check=True)
+            out[label] = float(res.stdout.strip())
+    return out
+
+
+def main():
+    system = lfc.load_system(ROOT / "data" / "systems" / "three_area.toml")
+    exp = load_experiment(ROOT / "data" / "experiments" / "ch3.toml")
+    specs, dt = exp["controllers"], exp["simulation"]["dt"]
+    t_end = exp["simulation"]["t_end_sequence"]
+    dist = lfc.disturbance.sequence(TABLE_3_6.T, exp["simulation"]["sequence_period"])
+    print(f"300 s Table 3.6 sequence, dt = {dt:g} s ({int(t_end / dt):,} steps), best of "
+          f"{REPEATS}; numba {numba.__version__}")
+
+    for label, name, thesis in (("PI", "pi", "PI"), ("Laguerre MPC", "laguerre", "MPC"),
+                                ("classical MPC", "mpc", "MPC")):
+        ctrl = build_controller(system, specs[name])
+        lfc.simulate(system, ctrl, dist, t_end, dt)                       # warm the cache
+        ours, trace = best(lambda: lfc.simulate(system, ctrl, dist, t_end, dt))
+        generic, ref = best(lambda: lfc.simulate(system, ctrl, dist, t_end, dt,
+                                                 path="generic"), repeat=2)
+        A_cl, B_cl, Ts, t_c, load_c = closed_loop_peer(system, ctrl, dist, t_end, dt)
+        z = np.empty((len(t_c), A_cl.shape[0]))
+        floor_loop(A_cl, B_cl, load_c, z)
+        floor, z = best(lambda: floor_loop(A_cl, B_cl, load_c, z))
+        sys_cl = control.ss(A_cl, B_cl, np.eye(A_cl.shape[0]), 0, Ts)
+        peer, resp = best(lambda: control.forced_response(sys_cl, T=t_c, U=load_c.T), repeat=3)
+        stride = int(round(Ts / dt))
+        df = trace.df[::stride]
+        err = max(np.abs(resp.states[2:12:4].T - df).max(), np.abs(z[:, 2:12:4] - df).max())
+        err_generic = max(np.abs(trace.signal(s) - ref.signal(s)).max()
+                          for s in ("df", "dPm", "dPtie", "u"))
+        print(f"\n{label}: path {trace.metadata['path']}; |compiled - generic| "
+              f"{err_generic:.1e}, |compiled - closed-loop peers| {err:.1e} at the samples")
+        row("lfc.simulate (compiled)", ours,
+            {"thesis": THESIS_CPU[thesis], "generic": generic, "forced_response": peer})
+        row("fused-loop floor (A_cl recurrence)", floor, {"of compiled": ours})
+        print(f"  {'':<34}generic {ms(generic)}, forced_response {ms(peer)}, "
+              f"thesis {THESIS_CPU[thesis]:.2f} s")
+
+    print("\nConstrained Laguerre MPC (rate and amplitude bounds of ch3.toml), generic path")
+    ctrl = build_controller(system, specs["laguerre_constrained"])
+    lfc.simulate(system, ctrl, dist, t_end, dt)
+    ours, trace = best(lambda: lfc.simulate(system, ctrl, dist, t_end, dt), repeat=3)
+    ctrl.qp_compiled = False
+    python, ref = best(lambda: lfc.simulate(system, ctrl, dist, t_end, dt), repeat=2)
+    ctrl.qp_compiled = True
+    err = max(np.abs(trace.signal(s) - ref.signal(s)).max() for s in ("df", "dPm", "u"))
+    times = np.array(ctrl.compute_times_)
+    active = np.array(ctrl.qp_active_)
+    print(f"  QP active in {active.sum()} of {len(active)} steps; median QP step "
+          f"{1e6 * np.median(times[active]):.0f} us; |compiled QP - Python QP| {err:.1e}")
+    row("compiled Hildreth", ours, {"thesis": THESIS_CPU["MPC"], "python QP": python})
+
+    print(f"\nBatch: {N_BATCH} perturbed plants (±20 %), PI, 300 s sequence, df and ace kept")
+    pi = build_controller(system, specs["pi"])
+    plants = lfc.perturbed_systems(system, N_BATCH, 0.2, seed=0)
+    start = time.perf_counter()
+    batch = lfc.simulate_batch(plants, pi, dist, t_end, dt, signals=("df", "ace"),
+                               on_divergence="record")
+    wall = time.perf_counter() - start
+    single, _ = best(lambda: lfc.simulate(plants[0], pi, dist, t_end, dt, path="generic"),
+                     repeat=1)
+    print(f"  {N_BATCH} scenarios in {wall:.2f} s ({1e3 * wall / N_BATCH:.2f} ms each, "
+          f"{batch.diverged.sum()} diverged); generic loop {single:.2f} s each, "
+          f"{N_BATCH * single:.0f} s for all (extrapolated)")
+    row("simulate_batch", wall, {"thesis x N": N_BATCH * THESIS_CPU["PI"],
+                                 "generic x N": N_BATCH * single})
+
+    print("\nnumba compile cost (fresh process: import lfc + a 1 s PI run)")
+    cost = compile_cost()
+    print("  " + ", ".join(f"{k} {v:.2f} s" for k, v in cost.items())
+          + f"; compile {cost['empty numba cache'] - cost['cached']:.2f} s")
+    print("\ntargets: PI and unconstrained Laguerre <= 15 ms, constrained <= 60 ms, "
+          f"{N_BATCH} batched PI <= 5 s")
+
+
+if __name__ == "__main__":
+    main()
