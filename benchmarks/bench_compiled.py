@@ -8,7 +8,9 @@ The 300 s Table 3.6 sequence at dt = 0.01 s (30,000 plant steps), the controller
 - python-control's ``forced_response`` of the same closed loop (the discrete closed-loop
   matrix (4.21) of ``lfc.analysis.closed_loop`` with the load as input);
 - the fused-loop floor: a minimal numba recurrence z(k+1) = A_cl z(k) + B_cl ΔPL(k) of the
-  same closed loop, no limits, no checks, no Python around it;
+  same closed loop, no limits, no checks, no Python around it; for the MPC (Ts = 0.1 s) it
+  is lifted to the controller's sample time, so it makes 10 times fewer steps than the
+  simulation (which also records the state between samples);
 - the Python Hildreth iteration (``qp_compiled = False``) for the constrained MPC.
 
 Also printed: the numba compile cost (a fresh process with an empty cache) against the
@@ -22,7 +24,6 @@ import subprocess
 import sys
 import tempfile
 import time
-from pathlib import Path
 
 import control
 import numba
@@ -33,12 +34,8 @@ from lfc.analysis.closed_loop import closed_loop_matrix
 from lfc.model import zoh
 from lfc.study.experiments import build_controller, load_experiment
 
-ROOT = Path(__file__).resolve().parents[1]
-REPEATS = 5
-THESIS_CPU = {"PI": 32.7930, "MPC": 31.8222}     # Sec. 3.5c, data/published/cpu_times.csv
-TABLE_3_6 = np.array([[0.01, 0, -0.02, 0, -0.03],  # areas x periods
-                      [0, 0.02, 0, 0, 0.03],
-                      [0, 0, 0, 0.02, 0]])
+from bench_ch3 import REPEATS, ROOT, TABLE_3_6, THESIS_CPU  # same baselines as bench_ch3
+
 N_BATCH = 1000
 
 
@@ -79,15 +76,16 @@ def row(label, ours, baselines):
     print(f"  {label:<34}{ms(ours)}   {cells}")
 
 
-def closed_loop_peer(system, ctrl, dist, t_end, dt):
-    """(A_cl, B_cl, step, load) of the closed loop at the controller's sample time."""
+def closed_loop_peer(system, ctrl, trace):
+    """(A_cl, B_cl, Ts, t, load) of the closed loop (4.21) lifted to the controller's sample
+    time, driven by the load the simulation applied (held over each sample)."""
     Ts = ctrl.sample_time
+    stride = int(round(Ts / trace.metadata["dt"]))
     A_cl = closed_loop_matrix(system, ctrl)
     A, _, Bl, _ = system.matrices()
     _, Bl_d = zoh(A, Bl, Ts)
     B_cl = np.vstack([Bl_d, np.zeros((A_cl.shape[0] - Bl_d.shape[0], Bl_d.shape[1]))])
-    t = np.arange(int(round(t_end / Ts)) + 1) * Ts
-    return A_cl, B_cl, Ts, t, dist.sample(t)
+    return A_cl, B_cl, Ts, trace.t[::stride], np.ascontiguousarray(trace.dPL[::stride])
 
 
 def compile_cost():
@@ -122,7 +120,7 @@ def main():
         ours, trace = best(lambda: lfc.simulate(system, ctrl, dist, t_end, dt))
         generic, ref = best(lambda: lfc.simulate(system, ctrl, dist, t_end, dt,
                                                  path="generic"), repeat=2)
-        A_cl, B_cl, Ts, t_c, load_c = closed_loop_peer(system, ctrl, dist, t_end, dt)
+        A_cl, B_cl, Ts, t_c, load_c = closed_loop_peer(system, ctrl, trace)
         z = np.empty((len(t_c), A_cl.shape[0]))
         floor_loop(A_cl, B_cl, load_c, z)
         floor, z = best(lambda: floor_loop(A_cl, B_cl, load_c, z))
@@ -137,7 +135,7 @@ def main():
               f"{err_generic:.1e}, |compiled - closed-loop peers| {err:.1e} at the samples")
         row("lfc.simulate (compiled)", ours,
             {"thesis": THESIS_CPU[thesis], "generic": generic, "forced_response": peer})
-        row("fused-loop floor (A_cl recurrence)", floor, {"of compiled": ours})
+        row(f"fused-loop floor ({len(t_c) - 1:,} steps)", floor, {"of compiled": ours})
         print(f"  {'':<34}generic {ms(generic)}, forced_response {ms(peer)}, "
               f"thesis {THESIS_CPU[thesis]:.2f} s")
 

@@ -12,10 +12,10 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from threadpoolctl import threadpool_limits
 
 from ..sim import simulate_batch
 from ..sim.compiled import LinearController
+from ..sim.simulate import one_blas_thread
 from . import metrics
 from .closed_loop import closed_loop_radius
 
@@ -98,7 +98,7 @@ def monte_carlo(plants, controller, disturbance, t_end: float, dt: float = 0.01,
     radius = np.full(len(plants), np.nan)
     linear = isinstance(controller, LinearController) and controller.linear_law() is not None
     if linear:
-        with threadpool_limits(limits=1, user_api="blas"):
+        with one_blas_thread():
             radius = np.array([closed_loop_radius(p, controller) for p in plants])
     unstable = batch.diverged | (radius > 1.0 + 1e-9)
     nadir[unstable], settle[unstable] = np.nan, np.nan

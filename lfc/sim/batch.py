@@ -15,14 +15,13 @@ from dataclasses import dataclass, field
 from typing import Any, Callable, Sequence
 
 import numpy as np
-from threadpoolctl import threadpool_limits
 
 from .._validation import check_int, check_positive
 from ..model.system import PowerSystem
-from .disturbance import Disturbance, Zero
 from .plant import LinearPlant, SimulationDiverged
 from .signals import SIGNALS
-from .simulate import check_load, check_trace_size, compiled_law, run_compiled, simulate
+from .simulate import (check_load, check_loop, check_trace_size, compiled_law, one_blas_thread,
+                       run_compiled, simulate)
 from .trace import Trace
 
 __all__ = ["BatchTrace", "simulate_batch", "perturbed_systems", "PERTURBED_FIELDS"]
@@ -169,10 +168,10 @@ def simulate_batch(systems, controllers=None, disturbances=None, t_end: float = 
     messages, metadata = [""] * n_scen, [{} for _ in range(n_scen)]
     plants: dict[int, LinearPlant] = {}
     # Thousands of 12x12 products and 18x18 exponentials: BLAS threads only cost here.
-    with threadpool_limits(limits=1, user_api="blas"):
+    with one_blas_thread():
         for k in range(n_scen):
             system, ctrl = pick(systems, k), pick(controllers, k)
-            dist = pick(disturbances, k) or Zero(n_areas)
+            dist = pick(disturbances, k)
             if not isinstance(system, PowerSystem) or system.n_areas != n_areas:
                 raise ValueError(f"systems[{k}] of simulate_batch must be an lfc.PowerSystem "
                                  f"with {n_areas} areas like systems[0].")
@@ -186,7 +185,7 @@ def simulate_batch(systems, controllers=None, disturbances=None, t_end: float = 
                 for s in signals:
                     out[s][k] = np.nan
                 metadata[k] = {"path": "diverged", "controller": ctrl.describe() if ctrl
-                               else "none", "seeds": list(dist.seeds)}
+                               else "none", "seeds": list(dist.seeds) if dist else []}
                 continue
             values, metadata[k] = trace_or_parts
             for s in signals:
@@ -205,19 +204,10 @@ def _one(system, controller, disturbance, t, dt, grc, limits, path, plants):
     if law is None:
         trace = simulate(None, controller, disturbance, t_end=t[-1], plant=plant, path="generic")
         return {s: trace.signal(s) for s in SIGNALS}, trace.metadata
-    ratio = 1
+    disturbance, ratio = check_loop(plant, controller, disturbance, "simulate_batch",
+                                    names=("controllers", "disturbances"))
     if controller is not None:
-        if controller.n_areas != plant.n_areas:
-            raise ValueError(f"The 'controllers' parameter of simulate_batch serves "
-                             f"{controller.n_areas} areas; the plant has {plant.n_areas}.")
-        ratio = int(round(controller.sample_time / dt))
-        if ratio < 1 or abs(ratio * dt - controller.sample_time) > 1e-9 * max(1.0, ratio):
-            raise ValueError(f"controller sample time {controller.sample_time:g} s is not a "
-                             f"multiple of the plant step dt = {dt:g} s")
         controller.reset()
-    if disturbance.n_areas != plant.n_areas:
-        raise ValueError(f"The 'disturbances' parameter of simulate_batch is for "
-                         f"{disturbance.n_areas} areas; the plant has {plant.n_areas}.")
     load = disturbance.sample(t)
     check_load(load, t, disturbance, plant.n_areas)
     start = time.perf_counter()

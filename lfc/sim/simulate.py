@@ -19,6 +19,7 @@ from __future__ import annotations
 import time
 
 import numpy as np
+from threadpoolctl import ThreadpoolController
 
 from .._validation import check_positive
 from .compiled import DIVERGED, LinearController, LinearLaw, fused_loop
@@ -27,7 +28,7 @@ from .plant import RECORD_SIGNALS, LinearPlant, Plant, SimulationDiverged
 from .signals import SIGNALS
 from .trace import Trace
 
-__all__ = ["simulate", "MAX_TRACE_BYTES", "PATHS"]
+__all__ = ["simulate", "MAX_TRACE_BYTES", "PATHS", "one_blas_thread"]
 
 #: Largest trace, in bytes, that :func:`simulate` (and ``simulate_batch``) will allocate:
 #: 4 GiB. A run needs about (7 n_areas + 1) · n_steps · 8 bytes (states, ΔPc, ΔPL, ACE
@@ -37,6 +38,22 @@ MAX_TRACE_BYTES = 4 * 2 ** 30
 
 #: Values of the ``path`` parameter of :func:`simulate`.
 PATHS = ("auto", "compiled", "generic")
+
+
+_THREADPOOLS: list[ThreadpoolController] = []
+
+
+def one_blas_thread():
+    """A context that limits BLAS to one thread.
+
+    Simulation works on matrices of a few dozen rows, where BLAS threads only add
+    synchronisation: on a shared 2-core machine OpenBLAS threads made the 18x18 exponential
+    of the plant discretisation 50 times slower. The controller of the loaded libraries is
+    built once (about 15 ms); entering the limit then costs about 30 µs.
+    """
+    if not _THREADPOOLS:
+        _THREADPOOLS.append(ThreadpoolController())
+    return _THREADPOOLS[0].limit(limits=1, user_api="blas")
 
 
 def trace_bytes(n_steps: int, n_areas: int, n_signals: int = 7, n_scenarios: int = 1) -> int:
@@ -56,6 +73,30 @@ def check_trace_size(t_end: float, dt: float, n_areas: int, owner: str, *,
                          f"the bound is MAX_TRACE_BYTES = {MAX_TRACE_BYTES / 2 ** 30:g} GiB "
                          f"(shorten t_end, enlarge dt, or split the run).")
     return n_steps
+
+
+def check_loop(plant, controller, disturbance, owner: str, names=("controller", "disturbance")):
+    """Check that controller and disturbance fit the plant; returns (disturbance, ratio).
+
+    ``disturbance`` None becomes :class:`Zero`; ``ratio`` is the number of plant steps per
+    controller sample (1 without a controller). One-line ValueErrors name the parameter.
+    """
+    n_areas, dt = plant.n_areas, plant.dt
+    if disturbance is None:
+        disturbance = Zero(n_areas)
+    if disturbance.n_areas != n_areas:
+        raise ValueError(f"The '{names[1]}' parameter of {owner} is for "
+                         f"{disturbance.n_areas} areas; the plant has {n_areas}.")
+    ratio = 1
+    if controller is not None:
+        if controller.n_areas != n_areas:
+            raise ValueError(f"The '{names[0]}' parameter of {owner} serves "
+                             f"{controller.n_areas} areas; the plant has {n_areas}.")
+        ratio = int(round(controller.sample_time / dt))
+        if ratio < 1 or abs(ratio * dt - controller.sample_time) > 1e-9 * max(1.0, ratio):
+            raise ValueError(f"controller sample time {controller.sample_time:g} s is not a "
+                             f"multiple of the plant step dt = {dt:g} s")
+    return disturbance, ratio
 
 
 def check_load(load: np.ndarray, t: np.ndarray, disturbance, n_areas: int) -> None:
@@ -227,6 +268,13 @@ def simulate(system, controller=None,
         If the disturbance returns a non-finite load (the message names it and the time),
         or the trace would exceed :data:`MAX_TRACE_BYTES`.
     """
+    with one_blas_thread():
+        return _simulate(system, controller, disturbance, t_end, dt, plant,
+                         generation_rate_limit, control_limits, metadata, path)
+
+
+def _simulate(system, controller, disturbance, t_end, dt, plant, generation_rate_limit,
+              control_limits, metadata, path) -> Trace:
     if plant is None:
         plant = LinearPlant(system, 0.01 if dt is None else dt,
                             generation_rate_limit=generation_rate_limit,
@@ -240,20 +288,7 @@ def simulate(system, controller=None,
     dt = plant.dt
     t_end = check_positive(t_end, "t_end", "simulate")
     n_areas = plant.n_areas
-    if disturbance is None:
-        disturbance = Zero(n_areas)
-    if disturbance.n_areas != n_areas:
-        raise ValueError(f"The 'disturbance' parameter of simulate is for "
-                         f"{disturbance.n_areas} areas; the plant has {n_areas}.")
-    ratio = 1
-    if controller is not None:
-        if controller.n_areas != n_areas:
-            raise ValueError(f"The 'controller' parameter of simulate serves "
-                             f"{controller.n_areas} areas; the plant has {n_areas}.")
-        ratio = int(round(controller.sample_time / dt))
-        if ratio < 1 or abs(ratio * dt - controller.sample_time) > 1e-9 * max(1.0, ratio):
-            raise ValueError(f"controller sample time {controller.sample_time:g} s is not a "
-                             f"multiple of the plant step dt = {dt:g} s")
+    disturbance, ratio = check_loop(plant, controller, disturbance, "simulate")
     n_steps = check_trace_size(t_end, dt, n_areas, "simulate")
     law = compiled_law(plant, controller, path)
     if controller is not None:
