@@ -1,25 +1,22 @@
-"""The compiled closed loop: the exact linear plant fused with a discrete LTI controller.
+"""The compiled closed loop: the exact linear plant fused with a linear controller law.
 
-When the controller's law is a discrete linear time-invariant system from the plant state
-to ΔPc (the PI of Sec. 3.5a, the unconstrained classical MPC (4.10) and Laguerre MPC
-(4.22)-(4.23)), plant and controller form one linear recurrence with two nonlinearities
-(the amplitude limits on ΔPc with the controller's anti-windup, and the generation-rate
-constraint). :func:`fused_loop` runs that recurrence in machine code (numba, compiled on
-first use and cached on disk), instead of one Python call of the controller per sample.
+When the controller's law is linear and time-invariant (the PI of Sec. 3.5a, the
+unconstrained classical MPC (4.10) and Laguerre MPC (4.22)-(4.23)), plant and controller form
+one recurrence with two nonlinearities: the amplitude limits on ΔPc with the controller's
+anti-windup, and the generation-rate constraint. :func:`fused_loop` runs it in machine code
+(numba, compiled on first use and cached on disk next to this file) instead of one Python
+call of the controller per sample. Every plant step (``ratio`` steps per controller sample):
 
-The recurrence, with x the plant state, ξ the controller state, ΔPL(k) the load and
-``ratio`` plant steps per controller sample:
+    at controller samples:  ACE = ΔPtie + β Δf (3.11);  u_req from the :class:`LinearLaw`;
+                            u = clip(u_req, low, high); the law's state follows u
+    every plant step:       x ← Ad x + (Bl ΔPL(k) + Bc u)      (ZOH of (3.12))
+                            ΔPm clipped to ±GRC·dt per step     (optional)
+                            |x| <= divergence bound, else stop at this step
 
-    at controller samples:  u_req = Ck ξ + Dk x,   u = clip(u_req, low, high)
-                            ξ ← Ak ξ + Bk x + Ek (u − u_req)      ("track" anti-windup)
-                            or conditional integration            ("conditional", the PI)
-    every plant step:       x ← Ad x + Bc u + Bl ΔPL(k)           (ZOH of (3.12))
-                            ΔPm clipped to ±GRC·dt per step        (optional)
-
-It is the same arithmetic as :func:`~lfc.sim.simulate` with
-:class:`~lfc.sim.plant.LinearPlant` and the controller's own ``step``/``applied``, in a
-different order of floating-point operations: the traces agree to rounding (tested to
-1e-12).
+The law is evaluated in the order the controller's own ``step``/``applied`` evaluate it
+(not as the equivalent ``as_state_space`` realisation, whose cancellations round
+differently), so the traces equal those of :func:`~lfc.sim.simulate`'s generic loop to
+rounding (tested to 1e-12).
 """
 
 from __future__ import annotations
