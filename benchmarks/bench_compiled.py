@@ -45,6 +45,7 @@ def floor_loop(A_cl, B_cl, load, out):  # pragma: no cover - compiled
     n = A_cl.shape[0]
     z = np.zeros(n)
     z_new = np.zeros(n)
+    out[0] = z
     for k in range(load.shape[0] - 1):
         for i in range(n):
             s = 0.0
