@@ -97,3 +97,40 @@ def test_bad_batches_are_refused(system):
         simulate_batch([system] * 1000, PI(system), None, t_end=1e6)
     with pytest.raises(ValueError, match="'signals' parameter of simulate_batch"):
         simulate_batch(system, PI(system), None, t_end=1.0, signals=("nadir",))
+
+
+# --- Monte Carlo robustness on top of the batch -------------------------------------------------
+
+
+def test_monte_carlo_against_single_runs_and_the_closed_loop_spectrum(system):
+    from lfc.analysis.closed_loop import closed_loop_radius
+    from lfc.analysis.robustness import monte_carlo, summary_table
+    plants = perturbed_systems(system, 6, 0.3, seed=5)
+    load = lfc.disturbance.step([0.1] * 3)
+    pi = PI(system)
+    res = monte_carlo(plants, pi, load, t_end=10.0)
+    assert res.path == "compiled" and res.n_plants == 6
+    radius = np.array([closed_loop_radius(p, pi) for p in plants])
+    np.testing.assert_array_equal(res.radius, radius)
+    np.testing.assert_array_equal(res.unstable, radius > 1 + 1e-9)
+    for k, p in enumerate(plants):
+        if res.unstable[k]:
+            assert np.isnan(res.nadir[k])
+            continue
+        tr = lfc.simulate(p, pi, load, t_end=10.0)
+        assert res.nadir[k] == np.max(metrics.peak_deviation(tr.t, tr.df))
+        assert res.settling_time[k] == np.max(metrics.settling_time(tr.t, tr.ace, final=0.0))
+    # a law with gains far past the margin is unstable on every plant: nothing to quantile
+    hot = monte_carlo(plants[:2], PI(system, integral_gain=-3.0), load, t_end=2.0)
+    assert hot.unstable.all()
+    header, rows = summary_table({"hot": hot, "PI": res.take(3)})
+    assert rows[0][header.index("nadir_median_Hz")] == "none" and rows[1][1] == 3
+
+
+def test_monte_carlo_of_a_nonlinear_controller_runs_the_generic_loop(system):
+    from lfc.analysis.robustness import monte_carlo
+    cons = LaguerreMPC(system, a=0.3, N=4, prediction_horizon=20, sample_time=0.1,
+                       constraints=Constraints(du_max=2e-3, du_min=-2e-3))
+    res = monte_carlo(perturbed_systems(system, 2, 0.2, seed=1), cons,
+                      lfc.disturbance.step([0.1] * 3), t_end=3.0)
+    assert res.path == "generic" and np.isnan(res.radius).all() and not res.unstable.any()
