@@ -126,7 +126,7 @@ def simulate_batch(systems, controllers=None, disturbances=None, t_end: float = 
         As for :func:`~lfc.sim.simulate`.
     signals : sequence of str, default all of SIGNALS
         Signals to keep; fewer signals fit more scenarios in
-        :data:`~lfc.sim.simulate.MAX_TRACE_BYTES`.
+        :data:`lfc.sim.MAX_TRACE_BYTES`.
     on_divergence : {"raise", "record"}, default "raise"
         "record" keeps going when a scenario diverges: ``BatchTrace.diverged`` marks it,
         its message is kept and its rows after the divergence are NaN.
