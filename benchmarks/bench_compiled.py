@@ -11,7 +11,8 @@ The 300 s Table 3.6 sequence at dt = 0.01 s (30,000 plant steps), the controller
   same closed loop, no limits, no checks, no Python around it; for the MPC (Ts = 0.1 s) it
   is lifted to the controller's sample time, so it makes 10 times fewer steps than the
   simulation (which also records the state between samples);
-- the Python Hildreth iteration (``qp_compiled = False``) for the constrained MPC.
+- for the constrained MPC, the generic loop with the compiled and with the Python Hildreth
+  iteration (``qp_compiled = False``).
 
 Also printed: the numba compile cost (a fresh process with an empty cache) against the
 cached start. Run: ``.venv/bin/python benchmarks/bench_compiled.py``. Not a timed test.
@@ -91,8 +92,12 @@ def closed_loop_peer(system, ctrl, trace):
 
 def compile_cost():
     """Seconds to import lfc and run a short PI simulation: empty cache, then cached."""
-    code = ("import time; s = time.perf_counter(); import lfc; from lfc.control import PI; "
+    code = ("import time; s = time.perf_counter(); import lfc; "
+            "from lfc.control import PI, Constraints, LaguerreMPC; "
             "sy = lfc.load_system(%r); lfc.simulate(sy, PI(sy), None, 1.0); "
+            "c = LaguerreMPC(sy, prediction_horizon=20, sample_time=0.1, "
+            "constraints=Constraints(du_max=1e-3, du_min=-1e-3)); "
+            "lfc.simulate(sy, c, lfc.disturbance.step([0.1] * 3), 1.0); "
             "print(time.perf_counter() - s)" % str(ROOT / "data" / "systems" / "three_area.toml"))
     env = dict(os.environ, PYTHONPATH=str(ROOT) + os.pathsep + os.environ.get("PYTHONPATH", ""))
     out = {}
@@ -140,19 +145,24 @@ def main():
         print(f"  {'':<34}generic {ms(generic)}, forced_response {ms(peer)}, "
               f"thesis {THESIS_CPU[thesis]:.2f} s")
 
-    print("\nConstrained Laguerre MPC (rate and amplitude bounds of ch3.toml), generic path")
+    print("\nConstrained Laguerre MPC (rate and amplitude bounds of ch3.toml)")
     ctrl = build_controller(system, specs["laguerre_constrained"])
     lfc.simulate(system, ctrl, dist, t_end, dt)
     ours, trace = best(lambda: lfc.simulate(system, ctrl, dist, t_end, dt), repeat=3)
+    active = np.array(ctrl.qp_active_)
+    generic, ref = best(lambda: lfc.simulate(system, ctrl, dist, t_end, dt, path="generic"),
+                        repeat=2)
+    times = np.array(ctrl.compute_times_)
     ctrl.qp_compiled = False
-    python, ref = best(lambda: lfc.simulate(system, ctrl, dist, t_end, dt), repeat=2)
+    python, _ = best(lambda: lfc.simulate(system, ctrl, dist, t_end, dt, path="generic"),
+                     repeat=2)
     ctrl.qp_compiled = True
     err = max(np.abs(trace.signal(s) - ref.signal(s)).max() for s in ("df", "dPm", "u"))
-    times = np.array(ctrl.compute_times_)
-    active = np.array(ctrl.qp_active_)
-    print(f"  QP active in {active.sum()} of {len(active)} steps; median QP step "
-          f"{1e6 * np.median(times[active]):.0f} us; |compiled QP - Python QP| {err:.1e}")
-    row("compiled Hildreth", ours, {"thesis": THESIS_CPU["MPC"], "python QP": python})
+    print(f"  path {trace.metadata['path']}; QP active in {active.sum()} of {len(active)} "
+          f"samples; generic loop: median QP step {1e6 * np.median(times[active]):.0f} us; "
+          f"|compiled - generic| {err:.1e}")
+    row("lfc.simulate (compiled)", ours, {"thesis": THESIS_CPU["MPC"], "generic": generic,
+                                          "generic, Python QP": python})
 
     print(f"\nBatch: {N_BATCH} perturbed plants (±20 %), PI, 300 s sequence, df and ace kept")
     pi = build_controller(system, specs["pi"])
@@ -169,7 +179,8 @@ def main():
     row("simulate_batch", wall, {"thesis x N": N_BATCH * THESIS_CPU["PI"],
                                  "generic x N": N_BATCH * single})
 
-    print("\nnumba compile cost (fresh process: import lfc + a 1 s PI run)")
+    print("\nnumba compile cost (fresh process: import lfc, a 1 s PI and a 1 s constrained "
+          "Laguerre MPC run)")
     cost = compile_cost()
     print("  " + ", ".join(f"{k} {v:.2f} s" for k, v in cost.items())
           + f"; compile {cost['empty numba cache'] - cost['cached']:.2f} s")

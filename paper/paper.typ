@@ -139,12 +139,12 @@ i7 at 2.9 GHz with MATLAB 2016a for Sec. 4.5.2. Our times are wall
 times of `lfc.simulate` on a 2-core machine, printed by the notebooks above; `make bench`
 prints the same ratios against named baselines measured in the same run (python-control's
 `forced_response` and `input_output_response`, and the plain MPC for the adaptive IMC).
-When the controller is a linear time-invariant law (the PI and the unconstrained classical
-and Laguerre MPC), `lfc.simulate` fuses plant and controller into one compiled loop (numba,
-cached on disk); its traces equal those of the generic Python loop to 1e-12 (tested), and
-`make bench` also prints its ratio to the generic loop, to python-control's `forced_response`
-of the same closed loop and to a minimal fused recurrence (the floor). The constrained MPC
-keeps the generic loop with a compiled Hildreth iteration. Batching the compiled loop over
+For the PI and the classical and Laguerre MPC (constrained or not), `lfc.simulate` fuses
+plant and controller into one compiled loop (numba, cached on disk; the constrained MPC
+solves Hildreth's QP in compiled code at every sample); its traces equal those of the generic
+Python loop to 1e-12 (tested), and `make bench` also prints its ratio to the generic loop, to
+python-control's `forced_response` of the same closed loop and to a minimal fused recurrence
+(the floor). The adaptive IMC keeps the generic loop. Batching the compiled loop over
 perturbed plants is what makes the robustness study above affordable. The wall times in the
 chapter-3 timing table are therefore those of the compiled path for the PI and the MPC.
 

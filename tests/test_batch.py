@@ -45,7 +45,7 @@ def test_scenario_k_equals_the_single_run(system, make):
             np.testing.assert_allclose(batch.signal(s)[k], single.signal(s), rtol=0, atol=1e-12)
             np.testing.assert_allclose(batch.signal(s)[k], generic.signal(s), rtol=0, atol=1e-12)
         np.testing.assert_array_equal(batch.scenario(k).df, batch.signal("df")[k])
-    assert batch.metadata[0]["path"] == ("generic" if make == "constrained" else "compiled")
+    assert batch.metadata[0]["path"] == "compiled"
 
 
 def test_metrics_are_vectorised_over_the_batch(system):
@@ -127,10 +127,19 @@ def test_monte_carlo_against_single_runs_and_the_closed_loop_spectrum(system):
     assert rows[0][header.index("nadir_median_Hz")] == "none" and rows[1][1] == 3
 
 
-def test_monte_carlo_of_a_nonlinear_controller_runs_the_generic_loop(system):
+class DoubledPI(PI):
+    def _compute(self, t, measurement):          # a changed law: not compiled
+        return 2.0 * super()._compute(t, measurement)
+
+
+def test_monte_carlo_of_a_controller_without_compiled_law_runs_the_generic_loop(system):
     from lfc.analysis.robustness import monte_carlo
+    res = monte_carlo(perturbed_systems(system, 2, 0.2, seed=1), DoubledPI(system),
+                      lfc.disturbance.step([0.1] * 3), t_end=3.0)
+    assert res.path == "generic" and np.isnan(res.radius).all() and not res.unstable.any()
+    # a constrained MPC runs compiled, but its law is not linear: no spectral radius
     cons = LaguerreMPC(system, a=0.3, N=4, prediction_horizon=20, sample_time=0.1,
                        constraints=Constraints(du_max=2e-3, du_min=-2e-3))
     res = monte_carlo(perturbed_systems(system, 2, 0.2, seed=1), cons,
                       lfc.disturbance.step([0.1] * 3), t_end=3.0)
-    assert res.path == "generic" and np.isnan(res.radius).all() and not res.unstable.any()
+    assert res.path == "compiled" and np.isnan(res.radius).all()

@@ -99,18 +99,45 @@ class ObservedPI(PI):
 
 
 def test_other_controllers_fall_back_to_the_generic_loop(system):
-    cons = Constraints(du_max=0.01, du_min=-0.01)
-    constrained = LaguerreMPC(system, a=0.3, N=4, prediction_horizon=20, sample_time=0.1,
-                              constraints=cons)
-    for ctrl in (Constant(3, 0.1), ObservedPI(system), constrained):
+    for ctrl in (Constant(3, 0.1), ObservedPI(system)):
         trace = lfc.simulate(system, ctrl, lfc.disturbance.step([0.1] * 3), t_end=1.0)
         assert trace.metadata["path"] == "generic", ctrl.describe()
         assert len(ctrl.compute_times_) > 0
-    assert constrained.linear_law() is None and ObservedPI(system).linear_law() is None
+    assert ObservedPI(system).linear_law() is None
     with pytest.raises(ValueError, match="'path' parameter of simulate is 'compiled' but"):
-        lfc.simulate(system, constrained, None, t_end=1.0, path="compiled")
+        lfc.simulate(system, ObservedPI(system), None, t_end=1.0, path="compiled")
     with pytest.raises(ValueError, match="'path' parameter of simulate must be one of"):
         lfc.simulate(system, PI(system), None, t_end=1.0, path="fast")
+
+
+@pytest.mark.filterwarnings("ignore:.*QP not solved:RuntimeWarning")   # the fallback is tested
+@pytest.mark.parametrize("option", ["plain", "GRC and limits"])
+@pytest.mark.parametrize("name", ["Laguerre", "MPC input", "Laguerre centralised"])
+def test_compiled_constrained_mpc_equals_generic(system, load, name, option):
+    # Rate and amplitude bounds that bind (the QP runs at many samples); the decentralised
+    # Laguerre MPC also has a soft ACE bound, so the QP has slack variables.
+    cons = Constraints(du_max=2e-3, du_min=-2e-3, u_max=0.25, u_min=-0.25)
+    soft = Constraints(du_max=2e-3, du_min=-2e-3, y_max=0.05, y_min=-0.05, output_horizon=5)
+    common = dict(sample_time=0.1, constraints=cons)
+    ctrl = {"Laguerre": lambda: LaguerreMPC(system, a=0.3, N=4, prediction_horizon=30,
+                                            sample_time=0.1, constraints=soft),
+            "MPC input": lambda: MPC(system, prediction_horizon=20, control_horizon=3,
+                                     augmentation="input", **common),
+            "Laguerre centralised": lambda: LaguerreMPC(system, a=0.3, N=4, prediction_horizon=30,
+                                                        decentralised=False, **common)}[name]()
+    kw = OPTIONS[option]
+    fast = lfc.simulate(system, ctrl, load, t_end=20.0, **kw)
+    records = (list(ctrl.qp_active_), list(ctrl.slack_), ctrl.qp_failures_)
+    ref = lfc.simulate(system, ctrl, load, t_end=20.0, path="generic", **kw)
+    assert fast.metadata["path"] == "compiled" and ref.metadata["path"] == "generic"
+    for s in SIGNALS:
+        np.testing.assert_allclose(fast.signal(s), ref.signal(s), rtol=0, atol=1e-12, err_msg=s)
+    assert records[0] == ctrl.qp_active_ and sum(records[0]) > 10      # the QP really ran
+    np.testing.assert_allclose(records[1], ctrl.slack_, rtol=0, atol=1e-12)
+    assert records[2] == ctrl.qp_failures_
+    if name == "Laguerre":
+        assert max(records[1]) > 0                        # the soft bound was violated
+    assert sorted(fast.extras) == sorted(ref.extras) == ["mpc/qp_active", "mpc/slack"]
 
 
 def test_a_plant_other_than_linear_plant_is_not_compiled(system):

@@ -14,7 +14,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..sim import simulate_batch
-from ..sim.compiled import LinearController
+from ..sim.compiled import LinearController, LinearLaw
 from ..sim.simulate import one_blas_thread
 from . import metrics
 from .closed_loop import closed_loop_radius
@@ -76,8 +76,9 @@ def monte_carlo(plants, controller, disturbance, t_end: float, dt: float = 0.01,
     plants : sequence of PowerSystem
         Perturbed plants, e.g. :func:`lfc.sim.perturbed_systems`.
     controller : Controller
-        Reset before each plant. Linear controllers (PI, unconstrained MPC) are simulated
-        batched and compiled; others plant by plant.
+        Reset before each plant. Controllers with a compiled law (PI, MPC) run compiled;
+        others (the adaptive IMC) in the generic loop. The spectral radius is computed for
+        LTI laws only (not for a constrained MPC).
     disturbance : Disturbance
         The same load for every plant.
     t_end, dt : float
@@ -96,7 +97,8 @@ def monte_carlo(plants, controller, disturbance, t_end: float, dt: float = 0.01,
     settle = np.max(batch.apply(metrics.settling_time, "ace", final=0.0, band=settling_band),
                     axis=1)
     radius = np.full(len(plants), np.nan)
-    linear = isinstance(controller, LinearController) and controller.linear_law() is not None
+    linear = isinstance(controller, LinearController) and \
+        isinstance(controller.linear_law(), LinearLaw)          # an LTI law: (4.21) applies
     if linear:
         with one_blas_thread():
             radius = np.array([closed_loop_radius(p, controller) for p in plants])

@@ -20,13 +20,16 @@ constraints end at zero; those of the active set satisfy (4.28). The thesis prin
 
 from __future__ import annotations
 
+import warnings
 from dataclasses import dataclass
 
 import numba
 import numpy as np
 import scipy.linalg
 
-__all__ = ["HildrethResult", "hildreth"]
+from ..sim.compiled import CompiledLaw, plant_step
+
+__all__ = ["HildrethResult", "hildreth", "ConstrainedMPCLaw"]
 
 
 @dataclass(frozen=True)
@@ -350,3 +353,181 @@ def _hildreth_python(E_inv_F, E_inv_Mt, M, gamma, H, *, max_iter, tol,
     if not converged and message.startswith("multipliers converged"):
         message = f"multipliers converged but the KKT conditions fail (violation {viol:.3g})"
     return HildrethResult(x, lam, bool(converged), n_iter, lam > 0.0, viol, message)
+
+
+# --- the constrained MPC step, compiled and fused with the plant --------------------------------
+
+
+@numba.njit(cache=True, nogil=True)
+def constrained_mpc_loop(Ad, Bc, Bl, bias, load, ratio, low, high, grc_step, bound, out, U,
+                         n_loc, velocity, K, g0, gx, gu, members, M, M_theta, E_inv_Mt, H,
+                         E_inv_G, T0, bounds, n_theta, max_iter, tol, feas_tol, active,
+                         slack_max, failures):  # pragma: no cover - compiled
+    """The constrained (Laguerre) MPC of :mod:`lfc.control.mpc` fused with the plant.
+
+    Per controller sample and agent a (an area, or the whole system when centralised) it
+    does what ``_PredictiveController._compute`` and ``_constrained_move`` do, in the same
+    order: x̃ from the measured state, the unconstrained move Δu = −K x̃ (4.23), the bounds
+    γ = g0 + gx x̃ + gu u(k−1) (tightest of merged rows), and, when the unconstrained optimum
+    violates them, Hildreth's QP (4.24)-(4.28) by :func:`hildreth_kernel`; a QP that fails
+    falls back to the clipped unconstrained move. The plant step is
+    :func:`lfc.sim.compiled.plant_step`. Per agent arrays are stacked on axis 0.
+
+    Returns (status, k) as :func:`lfc.sim.compiled.fused_loop`; ``active[s]`` and
+    ``slack_max[s]`` record sample s, ``failures[0]`` the failed QPs and ``failures[1]`` the
+    first sample with a failure (−1 if none).
+    """
+    n_steps = load.shape[0]
+    n = Ad.shape[0]
+    m = Bc.shape[1]
+    n_ag, m_a, n_aug = K.shape
+    n_z = M.shape[2]
+    du_lo, du_hi, u_lo, u_hi = bounds[0], bounds[1], bounds[2], bounds[3]
+    x = np.zeros(n)
+    x_prev = np.zeros(n)
+    x_new = np.zeros(n)
+    ace = np.zeros(m)
+    u = np.zeros(m)
+    u_req = np.zeros(m)
+    x_aug = np.zeros(n_aug)
+    du = np.zeros(m_a)
+    gamma = np.zeros(M.shape[1])
+    for i in range(m):
+        for s in range(5):
+            out[s, 0, i] = 0.0
+    sample = 0
+    for k in range(n_steps):
+        if k % ratio == 0:
+            for i in range(m):
+                ace[i] = x[4 * i + 3] + bias[i] * x[4 * i + 2]        # ACE (3.11)
+            any_active = False
+            worst_slack = 0.0
+            for a in range(n_ag):
+                xo, uo = a * n_loc, a * m_a
+                for j in range(n_loc):
+                    x_aug[j] = x[xo + j] - x_prev[xo + j] if velocity else x[xo + j]
+                for j in range(m_a):
+                    x_aug[n_loc + j] = ace[uo + j] if velocity else u[uo + j]
+                for i in range(m_a):
+                    s = 0.0
+                    for j in range(n_aug):
+                        s += K[a, i, j] * x_aug[j]
+                    du[i] = -s                                   # Δu = −K x̃ (4.23)
+                gu_u = np.zeros(g0.shape[1])
+                for r in range(g0.shape[1]):
+                    for j in range(m_a):
+                        gu_u[r] += gu[a, r, j] * u[uo + j]
+                gamma_all = g0[a] + gx[a] @ x_aug + gu_u
+                for r in range(gamma.shape[0]):
+                    gamma[r] = gamma_all[members[a, 0, r]]
+                    for c in range(1, members.shape[1]):
+                        gamma[r] = min(gamma[r], gamma_all[members[a, c, r]])
+                theta_free = E_inv_G[a] @ x_aug
+                theta_free *= -1.0
+                g_max = 0.0
+                for r in range(gamma.shape[0]):
+                    g_max = max(g_max, abs(gamma[r]))
+                feas = feas_tol * max(1.0, g_max)
+                if (M_theta[a] @ theta_free - gamma).max() > feas:
+                    any_active = True
+                    E_inv_F = np.zeros(n_z)
+                    E_inv_F[:n_theta] = -theta_free
+                    z, lam, status, n_iter, viol, ok = hildreth_kernel(
+                        E_inv_F, E_inv_Mt[a], M[a], gamma.copy(), H[a], max_iter, tol, feas_tol)
+                    if ok:
+                        for i in range(m_a):
+                            s = 0.0
+                            for j in range(n_theta):
+                                s += T0[a, i, j] * z[j]
+                            du[i] = s
+                        sl = 0.0
+                        for j in range(n_theta, n_z):
+                            sl = max(sl, z[j])
+                        worst_slack = max(worst_slack, sl)
+                    else:
+                        failures[0] += 1
+                        if failures[1] < 0:
+                            failures[1] = sample
+                for i in range(m_a):
+                    u_prev = u[uo + i]
+                    u_new = min(max(u_prev + min(max(du[i], du_lo), du_hi), u_lo), u_hi)
+                    u_req[uo + i] = u_prev + (u_new - u_prev)
+            for i in range(m):
+                if not np.isfinite(u_req[i]):
+                    return 2, k
+            for i in range(m):
+                u[i] = min(max(u_req[i], low[i]), high[i])           # the plant's limits
+            for j in range(n):
+                x_prev[j] = x[j]
+            active[sample] = any_active
+            slack_max[sample] = worst_slack
+            sample += 1
+        for i in range(m):
+            U[k, i] = u[i]
+        if k == n_steps - 1:
+            break
+        if plant_step(Ad, Bc, Bl, bias, x, x_new, u, load, k, grc_step, bound, out):
+            return 1, k + 1
+    return 0, n_steps - 1
+
+
+class ConstrainedMPCLaw(CompiledLaw):
+    """A constrained (Laguerre) MPC packed for :func:`constrained_mpc_loop`.
+
+    Built by ``_PredictiveController.linear_law`` from its agents' designs (all agents must
+    have the same dimensions); :meth:`finish` writes the per-sample QP records back into the
+    controller (``qp_active_``, ``slack_``, ``qp_failures_`` and the fallback warning), so its
+    ``extras()`` are those of a generic run.
+    """
+
+    def __init__(self, controller, designs, n_loc: int, velocity: bool):
+        qps = [d.qp for d in designs]
+        self.controller = controller
+        self.n_loc, self.velocity = int(n_loc), bool(velocity)
+        stack = (lambda key: np.ascontiguousarray(np.stack([q[key] for q in qps]), dtype=float))
+        self.K = np.ascontiguousarray(np.stack([d.K for d in designs]), dtype=float)
+        self.arrays = {key: stack(key) for key in ("g0", "gx", "gu", "M", "M_theta", "E_inv_Mt",
+                                                     "H", "E_inv_G")}
+        self.members = np.ascontiguousarray(np.stack([q["members"] for q in qps]), dtype=np.int64)
+        m_a = self.K.shape[1]
+        self.T0 = np.ascontiguousarray(np.stack([d.T[:m_a] for d in designs]), dtype=float)
+        self.bounds = np.array(qps[0]["bounds"], dtype=float)
+        self.n_theta = int(qps[0]["n_theta"])
+        self.records = None
+
+    @staticmethod
+    def compatible(designs) -> bool:
+        """True when every agent has a QP of the same dimensions and bounds."""
+        qps = [d.qp for d in designs]
+        if any(q is None for q in qps):
+            return False
+        keys = ("g0", "gx", "gu", "M", "members", "E_inv_G")
+        return all(np.shape(q[k]) == np.shape(qps[0][k]) for q in qps for k in keys) and \
+            all(q["bounds"] == qps[0]["bounds"] for q in qps)
+
+    def run(self, Ad, Bc, Bl, bias, load, ratio, low, high, grc_step, bound, out, U):
+        n_samples = len(range(0, load.shape[0], ratio))
+        active = np.zeros(n_samples, dtype=np.bool_)
+        slack = np.zeros(n_samples)
+        failures = np.array([0, -1], dtype=np.int64)
+        c, a = self.controller, self.arrays
+        status, k = constrained_mpc_loop(
+            Ad, Bc, Bl, bias, load, ratio, low, high, grc_step, bound, out, U, self.n_loc,
+            self.velocity, self.K, a["g0"], a["gx"], a["gu"], self.members, a["M"],
+            a["M_theta"], a["E_inv_Mt"], a["H"], a["E_inv_G"], self.T0, self.bounds,
+            self.n_theta, int(c.qp_max_iter), float(c.qp_tol), float(c.qp_feas_tol), active,
+            slack, failures)
+        self.records = (active, slack, failures)
+        return status, k
+
+    def finish(self, n_samples: int) -> None:
+        active, slack, failures = self.records
+        c = self.controller
+        c.qp_active_ = [bool(v) for v in active[:n_samples]]
+        c.slack_ = [float(v) for v in slack[:n_samples]]
+        c.qp_failures_ = int(failures[0])
+        if failures[0] > 0:
+            t_fail = failures[1] * c.sample_time
+            warnings.warn(f"{c._owner}: QP not solved at t = {t_fail:g} s (compiled loop); "
+                          f"applying the unconstrained move clipped to the rate and amplitude "
+                          f"bounds", RuntimeWarning, stacklevel=4)

@@ -36,7 +36,7 @@ from .._validation import check_int, check_positive
 from ..sim.compiled import LinearController, LinearLaw
 from .base import Controller, Measurement
 from .constraints import Constraints
-from .hildreth import _hildreth_factored
+from .hildreth import ConstrainedMPCLaw, _hildreth_factored
 
 __all__ = ["augment_incremental", "prediction_matrices", "discretise_area_models", "MPC"]
 
@@ -540,20 +540,27 @@ class _PredictiveController(Controller, LinearController):
             return Ak, Bk, Ck, Dk
         return I - KZ, -KX, I - KZ, -KX
 
-    def linear_law(self) -> LinearLaw | None:
-        """The unconstrained law Δu(k) = −K x̃(k) (4.22)-(4.23) as an ``"incremental"`` law.
+    def linear_law(self) -> LinearLaw | ConstrainedMPCLaw | None:
+        """The unconstrained law Δu(k) = −K x̃(k) (4.22)-(4.23) as an ``"incremental"`` law,
+        or, with constraints, the compiled constrained step (:class:`ConstrainedMPCLaw`).
 
         Kx and Kz are the blocks of the gains K on the local states and on y(k) (velocity
         form) or u(k−1) (input form), as in :meth:`as_state_space`; the controller continues
-        from the ΔPc the plant applied (:meth:`applied`). None with constraints (the QP
-        makes the law nonlinear) and for a subclass that changes the measurement, the law
-        or the anti-windup.
+        from the ΔPc the plant applied (:meth:`applied`). None when the agents' QPs differ in
+        size, and for a subclass that changes the measurement, the law, the QP step or the
+        anti-windup.
         """
         cls = type(self)
-        if self.constraints is not None or cls._compute is not _PredictiveController._compute \
+        if cls._compute is not _PredictiveController._compute \
                 or cls._measured_states is not _PredictiveController._measured_states \
-                or cls.applied is not _PredictiveController.applied:
+                or cls.applied is not _PredictiveController.applied \
+                or cls._constrained_move is not _PredictiveController._constrained_move:
             return None
+        if self.constraints is not None:
+            if not ConstrainedMPCLaw.compatible(self._designs):
+                return None
+            n_loc = 4 if self.decentralised else 4 * self.n_areas
+            return ConstrainedMPCLaw(self, self._designs, n_loc, self.augmentation == "velocity")
         KX, KZ = self._stacked_gains()
         return LinearLaw("incremental", state_gain=KX, output_gain=KZ,
                          velocity=self.augmentation == "velocity")

@@ -26,7 +26,8 @@ from dataclasses import dataclass
 import numba
 import numpy as np
 
-__all__ = ["LinearLaw", "LinearController", "fused_loop", "DIVERGED", "NONFINITE_CONTROL"]
+__all__ = ["CompiledLaw", "LinearLaw", "LinearController", "fused_loop", "plant_step",
+           "DIVERGED", "NONFINITE_CONTROL"]
 
 #: Status codes of :func:`fused_loop` besides 0 (completed).
 DIVERGED, NONFINITE_CONTROL = 1, 2
@@ -34,8 +35,23 @@ DIVERGED, NONFINITE_CONTROL = 1, 2
 _KINDS = ("pi", "incremental")
 
 
+class CompiledLaw:
+    """A controller law that runs fused with the plant in compiled code.
+
+    :func:`~lfc.sim.simulate` calls :meth:`run` with the ZOH plant and the load, then
+    :meth:`finish` so that the law can hand per-sample records back to its controller.
+    """
+
+    def run(self, Ad, Bc, Bl, bias, load, ratio, low, high, grc_step, bound, out, U):
+        """Run the closed loop; same arguments and return value as :func:`fused_loop`."""
+        raise NotImplementedError
+
+    def finish(self, n_samples: int) -> None:
+        """Called after a completed run with the number of controller samples."""
+
+
 @dataclass(frozen=True)
-class LinearLaw:
+class LinearLaw(CompiledLaw):
     """A linear controller law in the arithmetic of the controller itself.
 
     Two kinds cover the linear controllers of :mod:`lfc.control`; both equal their
@@ -100,6 +116,12 @@ class LinearLaw:
         """ΔPc = 0 (the uncontrolled system)."""
         return cls("incremental", output_gain=np.zeros((n_areas, n_areas)))
 
+    def run(self, Ad, Bc, Bl, bias, load, ratio, low, high, grc_step, bound, out, U):
+        return fused_loop(Ad, Bc, Bl, bias, load, ratio, self.kind == "pi",
+                          self.proportional_gain, self.integral_gain, self.sample_time,
+                          self.state_gain, self.output_gain, self.velocity, low, high,
+                          grc_step, bound, out, U)
+
 
 class LinearController:
     """Mixin of the controllers whose law :func:`~lfc.sim.simulate` may run compiled.
@@ -110,9 +132,47 @@ class LinearController:
     requirement to the :class:`~lfc.control.Controller` interface.
     """
 
-    def linear_law(self) -> LinearLaw | None:
-        """The law as a :class:`LinearLaw`, or None when it is not LTI in this configuration."""
+    def linear_law(self) -> CompiledLaw | None:
+        """The law as a :class:`CompiledLaw` (a :class:`LinearLaw` for an LTI law), or None
+        when this configuration cannot run compiled."""
         raise NotImplementedError
+
+
+@numba.njit(cache=True, nogil=True)
+def plant_step(Ad, Bc, Bl, bias, x, x_new, u, load, k, grc_step, bound,
+               out):  # pragma: no cover - compiled
+    """One exact plant step from row k to k + 1 under the held ΔPc ``u``, in place.
+
+    x ← Ad x + (Bl ΔPL(k) + Bc u), ΔPm clipped to ±``grc_step`` (if > 0); writes ΔPg, ΔPm,
+    Δf, ΔPtie and ACE of row k + 1 into ``out``. Returns True if the new state is
+    non-finite or beyond ``bound``.
+    """
+    n = Ad.shape[0]
+    m = Bc.shape[1]
+    for i in range(n):
+        s = 0.0
+        for j in range(n):
+            s += Ad[i, j] * x[j]
+        f = 0.0
+        for j in range(m):
+            f += Bl[i, j] * load[k, j]
+        g = 0.0
+        for j in range(m):
+            g += Bc[i, j] * u[j]
+        x_new[i] = s + (f + g)
+    if grc_step > 0.0:
+        for i in range(1, n, 4):                                 # ΔPm of each area
+            d = x_new[i] - x[i]
+            x_new[i] = x[i] + min(max(d, -grc_step), grc_step)
+    bad = False
+    for i in range(n):
+        x[i] = x_new[i]
+        out[i % 4, k + 1, i // 4] = x_new[i]
+        if not abs(x_new[i]) <= bound:                          # also catches NaN
+            bad = True
+    for i in range(m):
+        out[4, k + 1, i] = x[4 * i + 3] + bias[i] * x[4 * i + 2]  # ACE (3.11)
+    return bad
 
 
 @numba.njit(cache=True, nogil=True)
@@ -196,29 +256,6 @@ def fused_loop(Ad, Bc, Bl, bias, load, ratio, pi_law, Kp, Ki, Ts, Kx, Kz, veloci
             U[k, i] = u[i]
         if k == n_steps - 1:
             break
-        for i in range(n):
-            s = 0.0
-            for j in range(n):
-                s += Ad[i, j] * x[j]
-            f = 0.0
-            for j in range(m):
-                f += Bl[i, j] * load[k, j]
-            g = 0.0
-            for j in range(m):
-                g += Bc[i, j] * u[j]
-            x_new[i] = s + (f + g)
-        if grc_step > 0.0:
-            for i in range(1, n, 4):                                 # ΔPm of each area
-                d = x_new[i] - x[i]
-                x_new[i] = x[i] + min(max(d, -grc_step), grc_step)
-        bad = False
-        for i in range(n):
-            x[i] = x_new[i]
-            out[i % 4, k + 1, i // 4] = x_new[i]
-            if not abs(x_new[i]) <= bound:                          # also catches NaN
-                bad = True
-        for i in range(m):
-            out[4, k + 1, i] = x[4 * i + 3] + bias[i] * x[4 * i + 2]  # ACE (3.11)
-        if bad:
+        if plant_step(Ad, Bc, Bl, bias, x, x_new, u, load, k, grc_step, bound, out):
             return DIVERGED, k + 1
     return 0, n_steps - 1

@@ -22,7 +22,7 @@ import numpy as np
 from threadpoolctl import ThreadpoolController
 
 from .._validation import check_positive
-from .compiled import DIVERGED, LinearController, LinearLaw, fused_loop
+from .compiled import DIVERGED, CompiledLaw, LinearController, LinearLaw
 from .disturbance import Disturbance, Zero
 from .plant import RECORD_SIGNALS, LinearPlant, Plant, SimulationDiverged
 from .signals import SIGNALS
@@ -142,8 +142,8 @@ def _check_measurement(plant, measurement, t: float) -> None:
                 f"in area {i + 1} at t = {t:.4g} s")
 
 
-def compiled_law(plant, controller, path: str = "auto") -> LinearLaw | None:
-    """The :class:`LinearLaw` the compiled path runs, or None for the generic loop.
+def compiled_law(plant, controller, path: str = "auto") -> CompiledLaw | None:
+    """The :class:`CompiledLaw` the compiled path runs, or None for the generic loop.
 
     The compiled path needs the exact :class:`LinearPlant` (not a subclass or another
     :class:`Plant`) and a :class:`LinearController` whose current configuration is LTI
@@ -165,14 +165,14 @@ def compiled_law(plant, controller, path: str = "auto") -> LinearLaw | None:
     else:
         law = controller.linear_law()
         if law is None:
-            why = f"{controller.describe()} is not a linear time-invariant law"
+            why = f"{controller.describe()} has no compiled law in this configuration"
     if law is None and path == "compiled":
         raise ValueError(f"The 'path' parameter of simulate is 'compiled' but {why}; "
                          f"use path='auto' or 'generic'.")
     return law
 
 
-def run_compiled(plant: LinearPlant, law: LinearLaw, load: np.ndarray, ratio: int,
+def run_compiled(plant: LinearPlant, law: CompiledLaw, load: np.ndarray, ratio: int,
                  has_controller: bool, t: np.ndarray, controller_name: str = "the controller"):
     """Run :func:`~lfc.sim.compiled.fused_loop`; returns the signals ΔPg, ΔPm, Δf, ΔPtie,
     ACE stacked (5, n_steps, n_areas) and the applied ΔPc (n_steps, n_areas).
@@ -192,16 +192,16 @@ def run_compiled(plant: LinearPlant, law: LinearLaw, load: np.ndarray, ratio: in
     grc = -1.0 if plant.generation_rate_limit is None else plant.generation_rate_limit * plant.dt
     out = np.empty((5, n_steps, n))
     U = np.empty((n_steps, n))
-    status, k = fused_loop(Ad, Bc, Bl, plant.system.bias, load,
-                           int(ratio) if has_controller else n_steps, law.kind == "pi",
-                           law.proportional_gain, law.integral_gain, law.sample_time,
-                           law.state_gain, law.output_gain, law.velocity, low, high,
-                           float(grc), float(plant.divergence_bound), out, U)
+    ratio = int(ratio) if has_controller else n_steps
+    status, k = law.run(Ad, Bc, Bl, plant.system.bias, load, ratio, low, high, float(grc),
+                        float(plant.divergence_bound), out, U)
     if status == DIVERGED:
         _check_divergence(plant, out[None, :4, k], t[k:k + 1])
     elif status != 0:
         raise FloatingPointError(f"{controller_name} (compiled law) returned a non-finite "
                                  f"control at t = {t[k]:g} s")
+    if has_controller:
+        law.finish(len(range(0, n_steps, ratio)))
     return out, U
 
 
