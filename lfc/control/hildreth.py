@@ -27,7 +27,7 @@ import numba
 import numpy as np
 import scipy.linalg
 
-from ..sim.compiled import CompiledLaw, plant_step
+from ..sim.compiled import NONFINITE_CONTROL, CompiledLaw, hold_and_step, measure_ace
 
 __all__ = ["HildrethResult", "hildreth", "ConstrainedMPCLaw"]
 
@@ -371,35 +371,24 @@ def constrained_mpc_loop(Ad, Bc, Bl, bias, load, ratio, low, high, grc_step, bou
     γ = g0 + gx x̃ + gu u(k−1) (tightest of merged rows), and, when the unconstrained optimum
     violates them, Hildreth's QP (4.24)-(4.28) by :func:`hildreth_kernel`; a QP that fails
     falls back to the clipped unconstrained move. The plant step is
-    :func:`lfc.sim.compiled.plant_step`. Per agent arrays are stacked on axis 0.
+    :func:`lfc.sim.compiled.hold_and_step`. Per agent arrays are stacked on axis 0.
 
     Returns (status, k) as :func:`lfc.sim.compiled.fused_loop`; ``active[s]`` and
     ``slack_max[s]`` record sample s, ``failures[0]`` the failed QPs and ``failures[1]`` the
     first sample with a failure (−1 if none).
     """
-    n_steps = load.shape[0]
-    n = Ad.shape[0]
-    m = Bc.shape[1]
+    n_steps, n, m = load.shape[0], Ad.shape[0], Bc.shape[1]
     n_ag, m_a, n_aug = K.shape
     n_z = M.shape[2]
     du_lo, du_hi, u_lo, u_hi = bounds[0], bounds[1], bounds[2], bounds[3]
-    x = np.zeros(n)
-    x_prev = np.zeros(n)
-    x_new = np.zeros(n)
-    ace = np.zeros(m)
-    u = np.zeros(m)
-    u_req = np.zeros(m)
-    x_aug = np.zeros(n_aug)
-    du = np.zeros(m_a)
-    gamma = np.zeros(M.shape[1])
-    for i in range(m):
-        for s in range(5):
-            out[s, 0, i] = 0.0
+    x, x_prev, x_new = np.zeros(n), np.zeros(n), np.zeros(n)
+    ace, u, u_req = np.zeros(m), np.zeros(m), np.zeros(m)
+    x_aug, du, gamma = np.zeros(n_aug), np.zeros(m_a), np.zeros(M.shape[1])
+    out[:, 0, :] = 0.0
     sample = 0
     for k in range(n_steps):
         if k % ratio == 0:
-            for i in range(m):
-                ace[i] = x[4 * i + 3] + bias[i] * x[4 * i + 2]        # ACE (3.11)
+            measure_ace(x, bias, ace)                                # ACE (3.11)
             any_active = False
             worst_slack = 0.0
             for a in range(n_ag):
@@ -454,7 +443,7 @@ def constrained_mpc_loop(Ad, Bc, Bl, bias, load, ratio, low, high, grc_step, bou
                     u_req[uo + i] = u_prev + (u_new - u_prev)
             for i in range(m):
                 if not np.isfinite(u_req[i]):
-                    return 2, k
+                    return NONFINITE_CONTROL, k
             for i in range(m):
                 u[i] = min(max(u_req[i], low[i]), high[i])           # the plant's limits
             for j in range(n):
@@ -462,12 +451,9 @@ def constrained_mpc_loop(Ad, Bc, Bl, bias, load, ratio, low, high, grc_step, bou
             active[sample] = any_active
             slack_max[sample] = worst_slack
             sample += 1
-        for i in range(m):
-            U[k, i] = u[i]
-        if k == n_steps - 1:
-            break
-        if plant_step(Ad, Bc, Bl, bias, x, x_new, u, load, k, grc_step, bound, out):
-            return 1, k + 1
+        done = hold_and_step(Ad, Bc, Bl, bias, x, x_new, u, load, k, grc_step, bound, out, U)
+        if done[0] >= 0:
+            return done
     return 0, n_steps - 1
 
 

@@ -27,7 +27,7 @@ import numba
 import numpy as np
 
 __all__ = ["CompiledLaw", "LinearLaw", "LinearController", "fused_loop", "plant_step",
-           "DIVERGED", "NONFINITE_CONTROL"]
+           "measure_ace", "hold_and_step", "DIVERGED", "NONFINITE_CONTROL"]
 
 #: Status codes of :func:`fused_loop` besides 0 (completed).
 DIVERGED, NONFINITE_CONTROL = 1, 2
@@ -176,6 +176,30 @@ def plant_step(Ad, Bc, Bl, bias, x, x_new, u, load, k, grc_step, bound,
 
 
 @numba.njit(cache=True, nogil=True)
+def measure_ace(x, bias, ace):  # pragma: no cover - compiled
+    """ACE_i = ΔPtie_i + β_i Δf_i (3.11) of the state x, in place; the plant's own order."""
+    for i in range(ace.shape[0]):
+        ace[i] = x[4 * i + 3] + bias[i] * x[4 * i + 2]
+
+
+@numba.njit(cache=True, nogil=True)
+def hold_and_step(Ad, Bc, Bl, bias, x, x_new, u, load, k, grc_step, bound, out,
+                  U):  # pragma: no cover - compiled
+    """Record the held ΔPc of row k, then take the plant step to row k + 1.
+
+    Returns the loop's result (status, k) when it must stop (0 after the last row,
+    :data:`DIVERGED` if row k + 1 diverged), else (−1, k) to go on.
+    """
+    for i in range(u.shape[0]):
+        U[k, i] = u[i]
+    if k == load.shape[0] - 1:
+        return 0, k
+    if plant_step(Ad, Bc, Bl, bias, x, x_new, u, load, k, grc_step, bound, out):
+        return DIVERGED, k + 1
+    return -1, k
+
+
+@numba.njit(cache=True, nogil=True)
 def fused_loop(Ad, Bc, Bl, bias, load, ratio, pi_law, Kp, Ki, Ts, Kx, Kz, velocity,
                low, high, grc_step, bound, out, U):  # pragma: no cover - compiled
     """Run the fused closed loop; write the signals into ``out`` and the applied ΔPc into U.
@@ -210,23 +234,13 @@ def fused_loop(Ad, Bc, Bl, bias, load, ratio, pi_law, Kp, Ki, Ts, Kx, Kz, veloci
         the bound (the loop stops there, rows after k are not written);
         :data:`NONFINITE_CONTROL`: the control at step k was not finite.
     """
-    n_steps = load.shape[0]
-    n = Ad.shape[0]
-    m = Bc.shape[1]
-    x = np.zeros(n)
-    x_prev = np.zeros(n)
-    x_new = np.zeros(n)
-    ace = np.zeros(m)
-    integral = np.zeros(m)
-    u = np.zeros(m)
-    u_new = np.zeros(m)
-    for i in range(m):
-        for s in range(5):
-            out[s, 0, i] = 0.0
+    n_steps, n, m = load.shape[0], Ad.shape[0], Bc.shape[1]
+    x, x_prev, x_new = np.zeros(n), np.zeros(n), np.zeros(n)
+    ace, u, u_new, integral = np.zeros(m), np.zeros(m), np.zeros(m), np.zeros(m)
+    out[:, 0, :] = 0.0
     for k in range(n_steps):
         if k % ratio == 0:
-            for i in range(m):
-                ace[i] = x[4 * i + 3] + bias[i] * x[4 * i + 2]        # ACE (3.11)
+            measure_ace(x, bias, ace)                                # ACE (3.11)
             for i in range(m):
                 if pi_law:
                     u_req = Kp[i] * ace[i] + Ki[i] * integral[i]
@@ -252,10 +266,7 @@ def fused_loop(Ad, Bc, Bl, bias, load, ratio, pi_law, Kp, Ki, Ts, Kx, Kz, veloci
                 u[i] = u_new[i]                                      # u(k), the applied ΔPc
             for j in range(n):
                 x_prev[j] = x[j]
-        for i in range(m):
-            U[k, i] = u[i]
-        if k == n_steps - 1:
-            break
-        if plant_step(Ad, Bc, Bl, bias, x, x_new, u, load, k, grc_step, bound, out):
-            return DIVERGED, k + 1
+        done = hold_and_step(Ad, Bc, Bl, bias, x, x_new, u, load, k, grc_step, bound, out, U)
+        if done[0] >= 0:
+            return done
     return 0, n_steps - 1
