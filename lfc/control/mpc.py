@@ -36,9 +36,10 @@ from .._validation import (Interval, Options, StrOptions, require, state_space_m
                            validate_parameters)
 from ..model.discretise import zoh
 from ..model.system import PowerSystem
+from ..sim.compiled import LinearController, LinearLaw
 from .base import Controller, Measurement
 from .constraints import MAX_HORIZON, Constraints
-from .hildreth import _hildreth_factored
+from .hildreth import ConstrainedMPCLaw, _hildreth_factored
 
 __all__ = ["augment_incremental", "prediction_matrices", "discretise_area_models", "MPC"]
 
@@ -162,7 +163,7 @@ class _Design:
     qp: dict = None
 
 
-class _PredictiveController(Controller):
+class _PredictiveController(Controller, LinearController):
     """Common machinery of :class:`MPC` and :class:`~lfc.control.laguerre.LaguerreMPC`.
 
     Holds one *agent* per area (decentralised) or one for the whole system (centralised):
@@ -455,7 +456,7 @@ class _PredictiveController(Controller):
             E_inv_F[:qp["n_theta"]] = -theta_free
             res = _hildreth_factored(E_inv_F, qp["E_inv_Mt"], qp["M"], gamma, qp["H"],
                                      max_iter=self.qp_max_iter, tol=self.qp_tol,
-                                     feas_tol=self.qp_feas_tol)
+                                     feas_tol=self.qp_feas_tol, compiled=self.qp_compiled)
             active = True
             if res.converged:
                 du = d.T[:len(u_prev)] @ res.x[:qp["n_theta"]]
@@ -480,8 +481,22 @@ class _PredictiveController(Controller):
     qp_max_iter = 2000
     qp_tol = 1e-12
     qp_feas_tol = 1e-8
+    #: Run Hildreth's sweeps compiled (numba); False runs the Python reference iteration.
+    qp_compiled = True
 
     # -- analysis ------------------------------------------------------------------------
+    def _stacked_gains(self):
+        """Gains of all agents on the full state: Δu = −(KX x_part + KZ z_part), shapes
+        (N, 4N) and (N, N), z = y(k) (velocity form) or u(k−1) (input form)."""
+        N = self.n_areas
+        KX, KZ = np.zeros((N, 4 * N)), np.zeros((N, N))
+        for k, d in enumerate(self._designs):
+            xs, us = self._agent_slices(k)
+            n_loc = xs.stop - xs.start
+            KX[us, xs] = d.K[:, :n_loc]
+            KZ[us, us] = d.K[:, n_loc:]
+        return KX, KZ
+
     def as_state_space(self, ace_matrix: np.ndarray):
         """The unconstrained control law as a discrete LTI system from plant state to ΔPc.
 
@@ -499,13 +514,7 @@ class _PredictiveController(Controller):
             input form: ξ = u(k−1).
         """
         N, nx = self.n_areas, 4 * self.n_areas
-        KX = np.zeros((N, nx))
-        KZ = np.zeros((N, N))        # on y(k) (velocity) or u(k−1) (input)
-        for k, d in enumerate(self._designs):
-            xs, us = self._agent_slices(k)
-            n_loc = xs.stop - xs.start
-            KX[us, xs] = d.K[:, :n_loc]
-            KZ[us, us] = d.K[:, n_loc:]
+        KX, KZ = self._stacked_gains()
         I = np.eye(N)
         if self.augmentation == "velocity":
             Dk = -(KX + KZ @ ace_matrix)
@@ -514,6 +523,31 @@ class _PredictiveController(Controller):
             Ck = np.hstack([KX, I])
             return Ak, Bk, Ck, Dk
         return I - KZ, -KX, I - KZ, -KX
+
+    def linear_law(self) -> LinearLaw | ConstrainedMPCLaw | None:
+        """The unconstrained law Δu(k) = −K x̃(k) (4.22)-(4.23) as an ``"incremental"`` law,
+        or, with constraints, the compiled constrained step (:class:`ConstrainedMPCLaw`).
+
+        Kx and Kz are the blocks of the gains K on the local states and on y(k) (velocity
+        form) or u(k−1) (input form), as in :meth:`as_state_space`; the controller continues
+        from the ΔPc the plant applied (:meth:`applied`). None when the agents' QPs differ in
+        size, and for a subclass that changes the measurement, the law, the QP step or the
+        anti-windup.
+        """
+        cls = type(self)
+        if cls._compute is not _PredictiveController._compute \
+                or cls._measured_states is not _PredictiveController._measured_states \
+                or cls.applied is not _PredictiveController.applied \
+                or cls._constrained_move is not _PredictiveController._constrained_move:
+            return None
+        if self.constraints is not None:
+            if not ConstrainedMPCLaw.compatible(self._designs):
+                return None
+            n_loc = 4 if self.decentralised else 4 * self.n_areas
+            return ConstrainedMPCLaw(self, self._designs, n_loc, self.augmentation == "velocity")
+        KX, KZ = self._stacked_gains()
+        return LinearLaw("incremental", state_gain=KX, output_gain=KZ,
+                         velocity=self.augmentation == "velocity")
 
     def extras(self) -> dict:
         """Trace extras: per-step QP activity and output slack (only with constraints)."""

@@ -11,12 +11,13 @@ import numpy as np
 
 from .._validation import Array, validate_parameters
 from ..model.system import PowerSystem
+from ..sim.compiled import LinearController, LinearLaw
 from .base import Controller, Measurement
 
 __all__ = ["PI"]
 
 
-class PI(Controller):
+class PI(Controller, LinearController):
     """Discrete PI controller on the area control error of every area, Sec. 3.5a.
 
     Discretisation (forward Euler): with samples ACE(k) at t_k = k·Ts,
@@ -114,3 +115,14 @@ class PI(Controller):
         Ck = np.diag(self.integral_gain)
         Dk = np.diag(self.proportional_gain) @ ace_matrix
         return Ak, Bk, Ck, Dk
+
+    def linear_law(self) -> LinearLaw | None:
+        """This PI, with its conditional integration, as the compiled loop's ``"pi"`` law.
+
+        In exact arithmetic it is :meth:`as_state_space` plus the anti-windup of
+        :meth:`applied`. None for a subclass that changes the law or the anti-windup.
+        """
+        if type(self)._compute is not PI._compute or type(self).applied is not PI.applied:
+            return None
+        return LinearLaw("pi", proportional_gain=self.proportional_gain,
+                         integral_gain=self.integral_gain, sample_time=self.sample_time)
