@@ -11,12 +11,13 @@ import csv
 import io
 import os
 import tempfile
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
-__all__ = ["write_csv", "read_csv", "save_figure", "format_value", "check_parameters",
-           "show_table", "markdown_table", "format_interval"]
+__all__ = ["write_csv", "read_csv", "save_figure", "format_value", "show_table",
+           "markdown_table", "format_interval", "Outputs", "setup_outputs"]
 
 
 def format_value(value, fmt: str = ".4f") -> str:
@@ -126,45 +127,44 @@ def save_figure(fig, path, dpi: int = 150) -> Path:
     return path
 
 
-_TYPE_NAMES = {float: "a finite number", int: "an integer", bool: "true or false",
-               str: "a string", list: "a list"}
+@dataclass(frozen=True)
+class Outputs:
+    """The output folders of one notebook run: ``figures/``, ``tables/``, ``traces/`` and
+    ``timings/`` (wall times: machine-dependent, kept out of ``tables/``)."""
+
+    root: Path
+    figures: Path
+    tables: Path
+    traces: Path
+    timings: Path
+
+    def figure(self, fig, name: str) -> Path:
+        """Save ``fig`` as ``figures/name`` (:func:`save_figure`)."""
+        return save_figure(fig, self.figures / name)
+
+    def table(self, name: str, header, rows, fmt=".4f", comments=(), *, show: bool = True,
+              timing: bool = False):
+        """Write ``tables/name`` (``timings/name`` when ``timing``) with :func:`write_csv`
+        and display it; returns ``(header, rows)``."""
+        write_csv((self.timings if timing else self.tables) / name, header, rows, fmt,
+                  comments)
+        if show:
+            show_table(header, rows)
+        return header, rows
 
 
-def check_parameters(namespace: dict, constraints: dict | None = None) -> None:
-    """Validate a notebook's papermill parameters before any computation.
-
-    The ``parameters`` cell declares each parameter with a type annotation
-    (``step_pu: float = 0.6``); papermill injects overrides as plain assignments. Every
-    annotated name is checked against its annotation (an int is accepted for a float), and
-    ``constraints`` adds value checks ``{name: (predicate, "description")}``. A bad value
-    raises one line naming the parameter, e.g. ``papermill parameter 'n_seeds' must be
-    >= 1; got 0``.
-    """
-    annotations = namespace.get("__annotations__", {})
-    for name, kind in annotations.items():
-        if name not in namespace:
-            continue
-        value = namespace[name]
-        kind = kind if isinstance(kind, type) else {"float": float, "int": int, "bool": bool,
-                                                     "str": str, "list": list}.get(str(kind))
-        if kind is None:
-            continue
-        ok = isinstance(value, kind) and not (kind in (int, float) and isinstance(value, bool))
-        if kind is float and isinstance(value, int) and not isinstance(value, bool):
-            ok = True
-        if kind is float and ok and not np.isfinite(value):
-            ok = False
-        if not ok:
-            raise ValueError(f"papermill parameter '{name}' must be {_TYPE_NAMES[kind]}; "
-                             f"got {value!r}")
-    for name, (predicate, description) in (constraints or {}).items():
-        value = namespace[name]
-        if not predicate(value):
-            raise ValueError(f"papermill parameter '{name}' must be {description}; got {value!r}")
+def setup_outputs(output_dir) -> Outputs:
+    """Create the output folders of a notebook under ``output_dir``."""
+    root = Path(output_dir)
+    out = Outputs(root, root / "figures", root / "tables", root / "traces", root / "timings")
+    for d in (out.figures, out.tables, out.traces, out.timings):
+        d.mkdir(parents=True, exist_ok=True)
+    return out
 
 
-def format_interval(interval: Interval, spec: str = ".4f") -> str:
-    """Table cell ``"mean [low, high]"`` (just the mean for one deterministic run)."""
+def format_interval(interval, spec: str = ".4f") -> str:
+    """Table cell ``"mean [low, high]"`` of an :class:`lfc.analysis.stats.Interval` (just
+    the mean for one deterministic run)."""
     f = lambda x: format_value(float(x), spec)
     if interval.n == 1:
         return f(interval.mean)

@@ -1,0 +1,163 @@
+"""Controllers, identifiers and the IMC-MPC of the thesis, built from validated study files.
+
+Every builder takes a table of :mod:`lfc.study.config` (already checked field by field), so
+a misconfiguration fails when the file is read, never later as a frozen model update. A
+value the library refuses in combination with the system (e.g. three integral gains for a
+two-area system) raises :class:`~lfc.study.config.ExperimentFileError` naming the file and
+the table.
+"""
+
+from __future__ import annotations
+
+from ..analysis.closed_loop import closed_loop_radius
+from ..control import MPC, PI, Constraints, LaguerreMPC
+from ..control.imc import IMC, nominal_internal_model, swing_parameters
+from ..control.mpc import discretise_area_models
+from ..ident import (ExtremeLearningMachine, KalmanIdentifier, LeastSquares, PredictionErrorSS,
+                     RecursiveLeastSquares)
+from .config import ExperimentFileError
+
+__all__ = ["IDENTIFIERS", "CONTROLLERS", "build_controller", "build_identifier", "build_imc",
+           "swing_redesign", "controller_factory", "SCENARIOS"]
+
+#: Identifier class of each ``kind`` of an ``[identifiers.NAME]`` table.
+IDENTIFIERS = {
+    "least_squares": LeastSquares,
+    "recursive_least_squares": RecursiveLeastSquares,
+    "pem": PredictionErrorSS,
+    "elm": ExtremeLearningMachine,
+    "kalman": KalmanIdentifier,
+}
+#: Controller class of each ``kind`` of a ``[controllers.NAME]`` table.
+CONTROLLERS = {"pi": PI, "mpc": MPC, "laguerre": LaguerreMPC}
+#: IMC scenarios of Sec. 4.5: fixed inner MPC, or an MPC redesigned from every new model.
+SCENARIOS = ("static", "adaptive")
+
+
+def build_controller(system, file, name: str, **overrides):
+    """The controller of table ``[controllers.NAME]`` of a study file, for ``system``.
+
+    Parameters
+    ----------
+    system : PowerSystem
+        The system the controller serves (predictive controllers use its area models).
+    file : ExperimentFile or StudyFile
+    name : str
+        A table of ``[controllers]``; an unknown name raises one line naming it.
+    **overrides
+        Fields replaced before building, validated like the file's (e.g. ``sample_time``).
+
+    Returns
+    -------
+    PI, MPC or LaguerreMPC
+    """
+    spec = file.controller(name)
+    if overrides:
+        try:
+            spec = type(spec).model_validate({**spec.model_dump(exclude_unset=True), **overrides})
+        except ValueError as exc:
+            raise ExperimentFileError(f"{file.path}: controllers.{name}: override "
+                                      f"{overrides}: {' '.join(str(exc).split())}") from None
+    params = spec.options()
+    if spec.kind != "pi" and spec.constraints is not None:
+        params["constraints"] = Constraints(**spec.constraints.options())
+    try:
+        return CONTROLLERS[spec.kind](system, **params)
+    except (TypeError, ValueError) as exc:
+        raise ExperimentFileError(f"{file.path}: controllers.{name}: {exc}") from None
+
+
+def build_identifier(study, name: str, *, seed_offset: int = 0, **overrides):
+    """An unfitted identifier from table ``[identifiers.NAME]`` of a study file.
+
+    ``seed_offset`` shifts an ELM's seed so that each simulation seed draws its own network;
+    ``overrides`` replace fields (e.g. ``n_hidden`` for the model-size table).
+    """
+    spec = study.identifier(name)
+    params = {**spec.options(), **overrides}
+    if spec.kind == "elm":
+        params["seed"] = params.get("seed", 0) + seed_offset
+    try:
+        return IDENTIFIERS[spec.kind](**params)
+    except (TypeError, ValueError) as exc:
+        raise ExperimentFileError(f"{study.path}: identifiers.{name}: {exc}") from None
+
+
+def swing_redesign(system):
+    """Scenario 2: rebuild the inner MPC from each identified first-order model.
+
+    The identified diagonal (4.32) gives each area's inertia 2H and damping D
+    (:func:`lfc.control.imc.swing_parameters`); the area models (3.14)-(3.17) are rebuilt with
+    them (governor, turbine and ties nominal) and the MPC gains recomputed by ``set_models``.
+    A non-physical identification, or a design that does not stabilise the nominal plant,
+    keeps the current design.
+    """
+    def redesign(controller, model):
+        params = swing_parameters(model)
+        if params is None:
+            return False
+        inertia_2h, damping = params
+        updated = system.with_areas(inertia_2h=list(inertia_2h), damping=list(damping))
+        previous = controller.models_
+        controller.set_models(discretise_area_models(updated, controller.sample_time))
+        if closed_loop_radius(system, controller) >= 1.0 - 1e-9:
+            controller.set_models(previous)
+            return False
+        return True
+    return redesign
+
+
+def build_imc(study, system, controller_name: str, identifier_name: str | None, *,
+              scenario: str = "static", seed: int = 0, **overrides) -> IMC:
+    """The IMC-MPC (4.29)-(4.31) of the study around a fresh controller ``controller_name``.
+
+    Parameters
+    ----------
+    study : StudyFile
+    system : PowerSystem
+    controller_name, identifier_name : str
+        Tables of the study; ``identifier_name=None`` keeps the nominal internal model.
+    scenario : {"static", "adaptive"}
+        Fixed inner MPC, or the MPC redesigned from every accepted model
+        (:func:`swing_redesign`).
+    seed : int
+        Simulation seed (shifts the ELM's network seed).
+    **overrides
+        Fields of ``[imc]`` replaced, validated like the file's (e.g.
+        ``filter_time_constant``).
+    """
+    if scenario not in SCENARIOS:
+        raise ValueError(f"The 'scenario' parameter of build_imc must be one of {SCENARIOS}. "
+                         f"Got {scenario!r} instead.")
+    options = study.imc
+    if overrides:
+        try:
+            options = type(options).model_validate({**options.model_dump(), **overrides})
+        except ValueError as exc:
+            raise ExperimentFileError(f"{study.path}: imc: override {overrides}: "
+                                      f"{' '.join(str(exc).split())}") from None
+    inner = build_controller(system, study, controller_name)
+    model = nominal_internal_model(system, inner.sample_time, options.model_input)
+    identifier, intercept = None, options.intercept
+    if identifier_name is not None:
+        identifier = build_identifier(study, identifier_name, seed_offset=seed)
+        intercept = intercept and study.uses_intercept(identifier_name)
+    return IMC(inner, model, system.bias, model_input=options.model_input,
+               identifier=identifier, intercept=intercept,
+               update_period=options.update_period, warmup=options.warmup,
+               filter_time_constant=options.filter_time_constant,
+               redesign=swing_redesign(system) if scenario == "adaptive" else None)
+
+
+def controller_factory(study, system, controller_name: str, identifier_name: str | None = None,
+                       scenario: str | None = None, **overrides):
+    """A callable ``seed -> Controller``: the plain controller ``controller_name`` when
+    ``scenario`` is None, else :func:`build_imc` around it. Names are checked now, not at the
+    first call."""
+    study.controller(controller_name)
+    if identifier_name is not None:
+        study.identifier(identifier_name)
+    if scenario is None:
+        return lambda seed: build_controller(system, study, controller_name)
+    return lambda seed: build_imc(study, system, controller_name, identifier_name,
+                                  scenario=scenario, seed=seed, **overrides)
