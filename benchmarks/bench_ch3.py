@@ -25,7 +25,8 @@ import control
 import numpy as np
 
 import lfc
-from lfc.study.experiments import build_controller, load_experiment
+from lfc.study.build import build_controller
+from lfc.study.config import load_experiment
 from lfc.model import zoh
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -55,10 +56,9 @@ def us(x):
 def main():
     system = lfc.load_system(ROOT / "data" / "systems" / "three_area.toml")
     exp = load_experiment(ROOT / "data" / "experiments" / "ch3.toml")
-    specs = exp["controllers"]
-    dt = exp["simulation"]["dt"]
-    t_end = exp["simulation"]["t_end_sequence"]
-    dist = lfc.disturbance.sequence(TABLE_3_6.T, exp["simulation"]["sequence_period"])
+    dt = exp.simulation.dt
+    t_end = exp.simulation.t_end_sequence
+    dist = lfc.disturbance.sequence(TABLE_3_6.T, exp.simulation.sequence_period)
     n = system.n_areas
 
     print(f"Sequence case (Table 3.6), t_end = {t_end:g} s, dt = {dt:g} s, best of {REPEATS}")
@@ -69,7 +69,7 @@ def main():
                                 ("classical MPC", "mpc", "MPC"),
                                 ("Laguerre MPC, rate+amplitude bounds",
                                  "laguerre_constrained", "MPC")):
-        wall, trace, ctrl = best_run(system, lambda: build_controller(system, specs[name]),
+        wall, trace, ctrl = best_run(system, lambda: build_controller(system, exp, name),
                                      dist, t_end, dt)
         results[name] = (wall, trace, ctrl)
         share = np.sum(ctrl.compute_times_) / wall

@@ -14,8 +14,9 @@ from pathlib import Path
 import numpy as np
 
 import lfc
-from lfc.study import cases
-from lfc.study.experiments import build_controller
+from lfc.study.build import build_controller, build_imc
+from lfc.study.config import load_study
+from lfc.study.runs import run_case
 
 ROOT = Path(__file__).resolve().parents[1]
 THESIS_MPC, THESIS_IMC = 1.5509, 6.6927
@@ -32,16 +33,16 @@ def timed(func, repeat=3):
 
 def main():
     system = lfc.load_system(ROOT / "data" / "systems" / "three_area.toml")
-    study = cases.load_study(ROOT / "data" / "experiments" / "ch4.toml")
-    t_end = study["simulation"]["t_end"]
+    study = load_study(ROOT / "data" / "experiments" / "ch4.toml", n_areas=system.n_areas)
+    t_end = study.simulation.t_end
     print(f"adaptive IMC-MPC, {t_end:g} s per run, best of 3 (seed 0)")
     print(f"{'case':8s} {'controller':28s} {'total [s]':>10s} {'per re-id [ms]':>15s} "
           f"{'vs MPC':>8s} {'thesis 6.69 s / ours':>21s}")
     for case, mpc_name, idents in (("pem_I", "mpc_pem", ("ls", "rls", "pem", "kalman")),
                                    ("pem_III", "mpc_pem", ("pem",)),
                                    ("elm_I", "mpc_elm", ("elm",))):
-        base, _ = timed(lambda: cases.run_case(study, system, case,
-                                               build_controller(system, study["controllers"][mpc_name])))
+        base, _ = timed(lambda: run_case(study, system, case,
+                                         build_controller(system, study, mpc_name)))
         print(f"{case:8s} {'MPC (baseline)':28s} {base:10.3f} {'':>15s} {1.0:8.2f} "
               f"{THESIS_MPC / base:20.0f}x (vs 1.55 s)")
         for ident in idents:
@@ -49,9 +50,9 @@ def main():
                 holder = {}
 
                 def run():
-                    imc = cases.build_imc(study, system, mpc_name, ident, scenario=scenario)
+                    imc = build_imc(study, system, mpc_name, ident, scenario=scenario)
                     holder["imc"] = imc
-                    return cases.run_case(study, system, case, imc)
+                    return run_case(study, system, case, imc)
 
                 total, _ = timed(run)
                 per = 1e3 * float(np.mean(holder["imc"].reidentification_times_))

@@ -134,6 +134,18 @@ def _resolve_notebook(notebook: str | Path) -> Path:
     return path
 
 
+def _check_parameters(notebook: Path, params: dict) -> None:
+    """Refuse a parameter the notebook's ``parameters`` cell does not declare (papermill
+    itself only warns), with one line naming it, before a kernel is started."""
+    import papermill
+
+    declared = list(papermill.inspect_notebook(str(notebook)))
+    unknown = sorted(set(params) - set(declared))
+    if unknown:
+        raise ValueError(f"unknown notebook parameter {unknown[0]!r} of {notebook.stem}; it "
+                         f"declares {sorted(declared)}")
+
+
 def run_notebook(
     notebook: str | Path,
     build_dir: str | Path = "build",
@@ -195,6 +207,7 @@ def run_notebook(
 
     start = time.perf_counter()
     try:
+        _check_parameters(notebook, params)
         papermill.execute_notebook(
             str(notebook.resolve()),
             str(executed),

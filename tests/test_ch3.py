@@ -165,3 +165,19 @@ def test_overshoot_quantity_ignores_the_gap_the_step_opens():
 def test_crossing_definition_validated():
     with pytest.raises(ValueError, match="'definition' parameter of crossing_quantity"):
         ch3.crossing_quantity(np.zeros((3, 1)), np.zeros((3, 1)), "max")
+
+
+def test_regulation_rise_time_is_the_metrics_rise_time_on_a_coarse_grid():
+    # One 10-90 % rise time in the package: on a 0.1-s grid the regulation Tr interpolates
+    # between samples exactly as lfc.analysis.metrics.rise_time does from y[0] to the peak.
+    from scipy.optimize import brentq
+
+    from lfc.analysis import metrics
+    t = np.arange(0, 10, 0.1)
+    y = (-t * np.exp(-t))[:, None]
+    r = ch3.regulation_timing(t, y)
+    k = int(np.argmin(y[:, 0]))
+    assert r["Tr"][0] == metrics.rise_time(t[: k + 1], y[: k + 1, 0], final=y[k, 0])
+    lo = brentq(lambda u: u * math.exp(1 - u) - 0.1, 0, 1)
+    hi = brentq(lambda u: u * math.exp(1 - u) - 0.9, 0, 1)
+    assert r["Tr"][0] == pytest.approx(hi - lo, abs=0.02)   # vs 0.1-s steps without it

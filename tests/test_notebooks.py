@@ -165,15 +165,49 @@ def test_run_twice_gives_identical_tables(tiny, tmp_path):
     assert mismatch == errors == []
 
 
-def test_bad_papermill_parameter_fails_before_computing(tmp_path, monkeypatch, capsys):
-    # A real notebook: a negative droop is refused by its validation cell, with one line that
-    # names the parameter, and no output is left for the paper.
-    root = Path(__file__).resolve().parents[1]
-    monkeypatch.chdir(root)
+def _run_real(args, tmp_path, monkeypatch, capsys):
+    monkeypatch.chdir(REPO)
     build = tmp_path / "build"
-    status = main(["run", "notebooks/ch2_power_system_stability.ipynb", "--build-dir", str(build),
-                   "--fast", "-p", "droop", "-3.0", "--kernel", KERNEL])
-    err = capsys.readouterr().err
-    assert status != 0
-    assert "papermill parameter 'droop' must be > 0; got -3.0" in err
-    assert not (build / "ch2_power_system_stability").exists()
+    status = main(["run", *args, "--build-dir", str(build), "--fast", "--kernel", KERNEL])
+    failed = [ln for ln in capsys.readouterr().err.splitlines() if ln.startswith("FAILED")]
+    assert status != 0 and len(failed) == 1
+    assert not (build / Path(args[0]).stem).exists()  # nothing left for the paper
+    return failed[0]
+
+
+def test_bad_papermill_parameter_fails_before_computing(tmp_path, monkeypatch, capsys):
+    # A negative droop is refused by the notebook's setup call, with one line that names the
+    # parameter and the notebook.
+    line = _run_real(["notebooks/ch2_power_system_stability.ipynb", "-p", "droop", "-3.0"],
+                     tmp_path, monkeypatch, capsys)
+    assert ("NotebookParameterError: ch2_power_system_stability parameter: droop: must be > 0.0, "
+            "got -3.0") in line
+
+
+def test_unknown_papermill_parameter_fails_the_build(tmp_path, monkeypatch, capsys):
+    line = _run_real(["notebooks/ch4_imc_pem.ipynb", "-p", "n_seed", "3"],
+                     tmp_path, monkeypatch, capsys)
+    assert "unknown notebook parameter 'n_seed' of ch4_imc_pem" in line
+
+
+def test_unknown_parameter_fails_under_plain_papermill(tmp_path):
+    # papermill itself only warns about an undeclared parameter; the notebook's setup call
+    # refuses it.
+    import papermill
+    from papermill.exceptions import PapermillExecutionError
+
+    nb = REPO / "notebooks" / "ch2_power_system_stability.ipynb"
+    with pytest.raises(PapermillExecutionError) as info:
+        papermill.execute_notebook(str(nb), str(tmp_path / "out.ipynb"), kernel_name=KERNEL,
+                                   parameters={"output_dir": str(tmp_path / "o"), "fast": True,
+                                               "dropp": 3.0},
+                                   cwd=str(nb.parent), progress_bar=False)
+    assert info.value.ename == "NotebookParameterError"
+    assert "ch2_power_system_stability parameter 'dropp': unknown parameter" in info.value.evalue
+
+
+def test_missing_controller_name_fails_with_one_line(tmp_path, monkeypatch, capsys):
+    line = _run_real(["notebooks/ch4_kalman_identifier.ipynb", "-p", "controller_name",
+                      "mpc_pemm"], tmp_path, monkeypatch, capsys)
+    assert ("NotebookParameterError: ch4_kalman_identifier parameter 'controller_name' = "
+            "'mpc_pemm': ") in line and "controllers.mpc_pemm: no such controller" in line

@@ -15,6 +15,7 @@ from ..control.imc import IMC, nominal_internal_model, swing_parameters
 from ..control.mpc import discretise_area_models
 from ..ident import (ExtremeLearningMachine, KalmanIdentifier, LeastSquares, PredictionErrorSS,
                      RecursiveLeastSquares)
+from .._validation import validate_file
 from .config import ExperimentFileError
 
 __all__ = ["IDENTIFIERS", "CONTROLLERS", "build_controller", "build_identifier", "build_imc",
@@ -51,13 +52,7 @@ def build_controller(system, file, name: str, **overrides):
     -------
     PI, MPC or LaguerreMPC
     """
-    spec = file.controller(name)
-    if overrides:
-        try:
-            spec = type(spec).model_validate({**spec.model_dump(exclude_unset=True), **overrides})
-        except ValueError as exc:
-            raise ExperimentFileError(f"{file.path}: controllers.{name}: override "
-                                      f"{overrides}: {' '.join(str(exc).split())}") from None
+    spec = _with_overrides(file, "controllers", name, file.controller(name), overrides)
     params = spec.options()
     if spec.kind != "pi" and spec.constraints is not None:
         params["constraints"] = Constraints(**spec.constraints.options())
@@ -71,16 +66,27 @@ def build_identifier(study, name: str, *, seed_offset: int = 0, **overrides):
     """An unfitted identifier from table ``[identifiers.NAME]`` of a study file.
 
     ``seed_offset`` shifts an ELM's seed so that each simulation seed draws its own network;
-    ``overrides`` replace fields (e.g. ``n_hidden`` for the model-size table).
+    ``overrides`` replace fields (e.g. ``n_hidden`` for the model-size table) and are
+    validated by the same schema as the file, so a misconfigured identifier raises here and
+    never reaches the IMC (which would record every update as frozen).
     """
-    spec = study.identifier(name)
-    params = {**spec.options(), **overrides}
+    spec = _with_overrides(study, "identifiers", name, study.identifier(name), overrides)
+    params = spec.options()
     if spec.kind == "elm":
         params["seed"] = params.get("seed", 0) + seed_offset
     try:
         return IDENTIFIERS[spec.kind](**params)
     except (TypeError, ValueError) as exc:
         raise ExperimentFileError(f"{study.path}: identifiers.{name}: {exc}") from None
+
+
+def _with_overrides(file, table: str, name: str | None, spec, overrides: dict):
+    """``spec`` with ``overrides`` applied and validated by the same schema as the file."""
+    if not overrides:
+        return spec
+    where = f"{file.path}: {table}" + (f".{name}" if name else "") + " (override)"
+    return validate_file(type(spec), {**spec.model_dump(exclude_unset=True), **overrides},
+                         where, ExperimentFileError)
 
 
 def swing_redesign(system):
@@ -129,13 +135,7 @@ def build_imc(study, system, controller_name: str, identifier_name: str | None, 
     if scenario not in SCENARIOS:
         raise ValueError(f"The 'scenario' parameter of build_imc must be one of {SCENARIOS}. "
                          f"Got {scenario!r} instead.")
-    options = study.imc
-    if overrides:
-        try:
-            options = type(options).model_validate({**options.model_dump(), **overrides})
-        except ValueError as exc:
-            raise ExperimentFileError(f"{study.path}: imc: override {overrides}: "
-                                      f"{' '.join(str(exc).split())}") from None
+    options = _with_overrides(study, "imc", None, study.imc, overrides)
     inner = build_controller(system, study, controller_name)
     model = nominal_internal_model(system, inner.sample_time, options.model_input)
     identifier, intercept = None, options.intercept

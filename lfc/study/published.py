@@ -96,7 +96,7 @@ def read_published(path, name: str | None = None) -> PublishedTable:
             meta.setdefault(key, []).append(value)
         elif line.strip():
             body.append(line)
-    rows = list(csv.reader(io.StringIO("\n".join(body) + "\n")))
+    rows = [r for r in csv.reader(io.StringIO("\n".join(body) + "\n")) if r]
     if not rows:
         raise ValueError(f"{path}: no header row")
     width = len(rows[0])

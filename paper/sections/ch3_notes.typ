@@ -15,7 +15,7 @@
   |y − y#sub[0]|, 2 % settling band) applied to the ΔP#sub[m] step 0 → ΔP#sub[L]. Principle: a rise
   time needs a signal that moves from one level to another, and Δf returns to 0. Alternative on Δf
   (`lfc.study.ch3.regulation_timing`): Tp is the first-peak time, Tr runs from 10 % to 90 % of the first
-  peak, and Ts uses a 2 % band around the largest |Δf|.
+  peak (the one 10–90 % rise time of the package, interpolated between samples), and Ts uses a 2 % band around the largest |Δf|.
 - *Ch. 3 definition, POR, DR, Cp.* POR = 1 + F#sub[B]/F#sub[A], DR = F#sub[C]/F#sub[B] (0 if there
   is no second peak), and Cp = (USL − LSL)/(6σ). The thesis's apparent 2/(6σ) is also reported.
 - *Ch. 3 definition, the 0.005 pu crossing.* e = ΔP#sub[m] − ΔP#sub[L], the deviation from the load

@@ -7,7 +7,7 @@
 - ELM: 10 hidden tanh neurons, ridge 1e-3, forgetting factor with a 300-sample memory, seeded. Our model-size table does not support the stated principle ("only the small network has a stable local linearisation"): every size is unstable at zero on our data.
 - Forgetting: RLS and Kalman use λ = 1 − 1/300 (memory equal to the window). The tracking Kalman variant uses λ = 1 with a random-walk variance of 1e-6 per sample. The excitation threshold (condition number 1e8) freezes updates on unexciting data.
 - Scenario 2 (adaptive controller): the MPC is rebuilt from the identified inertia 2H and damping D of each area (diagonal of the identified model). A redesign is deployed only if it stabilises the nominal plant.
-- *Metric definitions* (`lfc.study.cases.response_metrics`; the thesis gives none):
+- *Metric definitions* (`lfc.study.runs.response_metrics`; the thesis gives none):
   - Frequency overshoot: max |Δf| over the run.
   - Prime-mover overshoot: max |ΔPm − ΔPL,step| after ΔPm first reaches the load step (the whole run when there is no step).
   - Decay ratio: second over first same-sign peak of the deviation from the set point; peaks below 10 % of the largest are ignored.

@@ -1,4 +1,4 @@
-"""Deterministic writers and papermill parameter validation."""
+"""Deterministic writers and the output folders of a notebook."""
 
 import hashlib
 
@@ -9,7 +9,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 import pytest  # noqa: E402
 
-from lfc.study.artefacts import check_parameters, read_csv, save_figure, write_csv  # noqa: E402
+from lfc.study.artefacts import read_csv, save_figure, setup_outputs, write_csv  # noqa: E402
 
 
 def test_csv_round_trip_fixed_format(tmp_path):
@@ -34,28 +34,14 @@ def test_figures_are_byte_identical(tmp_path):
     assert hashlib.sha256(a).digest() == hashlib.sha256(b).digest()
 
 
-def _namespace(**values):
-    ns = {"__annotations__": {"step_pu": float, "n_seeds": int, "fast": bool, "output_dir": str}}
-    ns.update(step_pu=0.6, n_seeds=20, fast=False, output_dir="x")
-    ns.update(values)
-    return ns
-
-
-def test_parameters_ok_and_int_for_float():
-    check_parameters(_namespace(step_pu=1), {"n_seeds": (lambda v: v >= 1, ">= 1")})
-
-
-@pytest.mark.parametrize("values,message", [
-    ({"step_pu": "abc"}, "'step_pu' must be a finite number"),
-    ({"step_pu": float("nan")}, "'step_pu' must be a finite number"),
-    ({"n_seeds": 2.5}, "'n_seeds' must be an integer"),
-    ({"fast": "yes"}, "'fast' must be true or false"),
-    ({"n_seeds": True}, "'n_seeds' must be an integer"),
-    ({"n_seeds": 0}, "'n_seeds' must be >= 1"),
-])
-def test_bad_parameters_name_the_parameter(values, message):
-    with pytest.raises(ValueError, match=message):
-        check_parameters(_namespace(**values), {"n_seeds": (lambda v: v >= 1, ">= 1")})
+def test_outputs_create_folders_and_write(tmp_path):
+    out = setup_outputs(tmp_path / "nb")
+    assert sorted(p.name for p in (tmp_path / "nb").iterdir()) == [
+        "figures", "tables", "timings", "traces"]
+    out.table("t.csv", ["a"], [[1.5]], show=False)
+    out.table("w.csv", ["a"], [[2]], show=False, timing=True)
+    assert (out.tables / "t.csv").read_text() == "a\n1.5000\n"
+    assert (out.timings / "w.csv").read_text() == "a\n2\n"
 
 
 def test_markdown_table():
