@@ -10,7 +10,9 @@ from .artefacts import format_interval as fmt_iv
 from .runs import accepted_fraction, model_updates
 
 __all__ = ["imc_table", "IMC_TABLE_HEADER", "paper_rows", "PAPER_HEADER", "adaptation_row",
-           "model_parameter_rows", "comparison_lookup"]
+           "model_parameter_rows", "comparison_lookup", "table_4_4_rows", "table_4_5_rows",
+           "elm_cpu_rows", "model_size_rows", "elm_claims", "laguerre_stability",
+           "TABLE_4_4_HEADER", "TABLE_4_5_HEADER", "CLAIM_HEADER"]
 
 IMC_TABLE_HEADER = ["metric", "area", "case", "MPC published", "MPC ours", "IMC-MPC published",
                     "IMC static ours", "IMC adaptive ours", "claimed", "diff static",
@@ -78,3 +80,161 @@ def model_parameter_rows(nominal, final: np.ndarray) -> list:
     return [[f"{name}[{i + 1},{j + 1}]", float(M[i, j]), float(final[o + n * i + j])]
             for name, M, o in (("A", nominal.A, 0), ("B", nominal.B, n * n))
             for i in range(n) for j in range(n)]
+
+
+# -- Sec. 4.5.2: the ELM study ---------------------------------------------------------------
+
+TABLE_4_4_HEADER = ["signal", "metric", "area", "case", "MPC published", "MPC ours",
+                    "IMC published", "IMC ours", "claimed", "diff IMC - MPC", "verdict"]
+TABLE_4_5_HEADER = ["case", "area", "index", "MPC published", "MPC ours", "IMC published",
+                    "IMC ours", "claimed", "diff IMC - MPC", "verdict"]
+CLAIM_HEADER = ["claim", "source", "evidence", "verdict"]
+
+
+def _pair_row(prefix, pm, pi, c):
+    claim, sign = claimed_direction(pm, pi)
+    return [*prefix, pm, fmt_iv(c.baseline), pi, fmt_iv(c.candidate), claim,
+            fmt_iv(c.difference, ".5f"), c.verdict(sign) if sign else claim]
+
+
+def table_4_4_rows(published: dict, comparisons: dict, cases, n_areas: int) -> list:
+    """Rows of Table 4.4 (:data:`TABLE_4_4_HEADER`): overshoot and σ of Δf and ΔPm,
+    published beside ours. ``comparisons``: ``{(case, metric, area): Comparison}``."""
+    rows = []
+    for signal in ("df", "dPm"):
+        for metric in ("overshoot", "std"):
+            for area in range(1, n_areas + 1):
+                for label in cases:
+                    pm = published[signal, metric, str(area), "MPC", label]
+                    pi = published[signal, metric, str(area), "Adaptive IMC", label]
+                    rows.append(_pair_row((signal, metric, area, label), pm, pi,
+                                          comparisons[label, f"{signal}_{metric}", area - 1]))
+    return rows
+
+
+def table_4_5_rows(published: dict, comparisons: dict, runs: dict, cases, n_areas: int) -> list:
+    """Rows of Table 4.5 (:data:`TABLE_4_5_HEADER`): IAE, ISE, ITAE of Δf per area and for
+    the area mean of each run ("avg"), published beside ours."""
+    from .runs import compare
+
+    rows = []
+    for label in cases:
+        for area in [str(a) for a in range(1, n_areas + 1)] + ["avg"]:
+            for j, name in enumerate(("IAE", "ISE", "ITAE")):
+                pm = published[label, area, "MPC"][j]
+                pi = published[label, area, "Adaptive IMC"][j]
+                if area == "avg":
+                    avg = lambda kind: [{"x": np.array([m[name.lower()].mean()])}  # noqa: E731
+                                        for m in runs[label, kind].metrics]
+                    c = compare(avg("MPC"), avg("Adaptive IMC"))[0]
+                else:
+                    c = comparisons[label, name.lower(), int(area) - 1]
+                rows.append(_pair_row((label, area, name), pm, pi, c))
+    return rows
+
+
+def elm_cpu_rows(published, runs: dict, cases, fast: bool):
+    """The CPU-time rows of Sec. 4.5.2 and the paired IMC/MPC wall-time ratio per case.
+
+    ``published`` is the ``cpu_times.csv`` table. Returns ``(rows, {case: Interval})``.
+    """
+    from ..analysis.stats import mean_interval
+
+    cpu = {(r[1], r[2]): float(r[3]) for r in published.cells if r[0] == "4.5.2"}
+    rows, ratio = [], {}
+    for label in cases:
+        w_mpc = np.array(runs[label, "MPC"].wall_time)
+        w_imc = np.array(runs[label, "Adaptive IMC"].wall_time)
+        ratio[label] = mean_interval(w_imc / w_mpc)
+        theirs = cpu["Adaptive IMC", label] / cpu["MPC", label]
+        ours = (["n/a (fast mode)"] * 3 if fast else
+                [format(round(float(w_mpc.mean()), 2), ".2f"),
+                 format(round(float(w_imc.mean()), 2), ".2f"),
+                 format(round(ratio[label].mean, 2), ".2f")])
+        rows.append([label, cpu["MPC", label], cpu["Adaptive IMC", label], theirs, *ours])
+    return rows, ratio
+
+
+def model_size_rows(study, identifier_name: str, sizes, windows: dict, validate,
+                    sample_time: float) -> list:
+    """Held-out fit and stability of the LS reference and of ELMs of ``sizes`` hidden
+    neurons, trained on each of ``windows`` ({label: Trace}) and scored on ``validate``."""
+    from .build import build_identifier
+    from .runs import held_out_fit
+
+    rows = []
+    for wname, tr in windows.items():
+        cands = [("LS (reference)", build_identifier(study, "ls"), True)]
+        cands += [(f"ELM {h}", build_identifier(study, identifier_name, n_hidden=h), False)
+                  for h in sizes]
+        for name, ident, intercept in cands:
+            res = held_out_fit(ident, tr, validate, sample_time, intercept=intercept)
+            rows.append([name, wname, res.samples, float(res.predict.mean()),
+                         float(res.simulate.mean()), res.spectral_radius,
+                         res.spectral_radius < 1])
+    return rows
+
+
+def elm_claims(comparisons: list, runs: dict, ratio: dict, ref27, cpu_band, fast: bool,
+               n_areas: int):
+    """Verdicts of the Sec. 4.5.2 claims; returns ``(cpu_claim_row, claim_rows)``.
+
+    ``ref27`` is the ``ref27_case1.csv`` table (overshoot of the adaptive model of [27]).
+    """
+    from ..analysis.stats import mean_interval, verdict
+    from .claims import claim_verdict
+
+    areas = range(n_areas)
+    both = ("I", "II")
+    claims = []
+    v, k, m = claim_verdict(comparisons, [(c, f"{s}_overshoot", a) for s in ("df", "dPm")
+                                          for c in both for a in areas], -1)
+    claims.append(["smaller overshoot of frequency and mechanical power in all areas of both "
+                   "cases", "Sec. 4.5.2, Table 4.4, Figs. 4.11-4.12", f"{k}/{m} cells confirmed", v])
+    v, k, m = claim_verdict(comparisons, [(c, f"{s}_std", a) for s in ("df", "dPm")
+                                          for c in both for a in areas], +1, at_least="some")
+    claims.append(["slightly aggressive: higher σ in some areas", "Sec. 4.5.2, Table 4.4",
+                   f"{k}/{m} cells confirmed", v])
+    v1, k1, m1 = claim_verdict(comparisons, [(c, i, a) for i in ("iae", "itae") for c in both
+                                             for a in areas], -1)
+    v2, k2, m2 = claim_verdict(comparisons, [(c, "ise", a) for c in both for a in areas], +1)
+    claims.append(["smaller IAE and ITAE but higher ISE", "Sec. 4.5.2, Table 4.5",
+                   f"IAE/ITAE smaller {k1}/{m1}; ISE higher {k2}/{m2}",
+                   "confirmed" if v1 == v2 == "confirmed" else "not confirmed"])
+    lo, hi = cpu_band
+    if fast:
+        cpu_claim = ["about 4× the CPU time", "Sec. 4.5.2", "n/a (fast mode)", "not testable"]
+    else:
+        ok = all(lo <= ratio[c].low and ratio[c].high <= hi for c in both)
+        cpu_claim = ["about 4× the CPU time", "Sec. 4.5.2 (thesis 4.32, 4.18)",
+                     "; ".join(f"case {c}: {fmt_iv(ratio[c], '.2f')}" for c in both),
+                     "confirmed" if ok else "not confirmed"]
+    theirs = {int(r[0]) - 1: float(r[1]) for r in ref27.cells}
+    ev, oks = [], []
+    for s in ("dPm", "df"):
+        ivs = [mean_interval([mm[f"{s}_overshoot"][a] - theirs[a]
+                              for mm in runs["I", "Adaptive IMC"].metrics]) for a in areas]
+        oks.append(all(verdict(iv, -1) == "confirmed" for iv in ivs))
+        ev.append(f"{s}: ours - [27] " + ", ".join(fmt_iv(iv) for iv in ivs))
+    ok = lambda b: "confirmed" if b else "not confirmed"  # noqa: E731
+    claims.append(["smaller overshoot than the adaptive model of [27]",
+                   "Sec. 4.5.2 (numbers = Table 4.2 MPC case I dPm)", "; ".join(ev),
+                   f"{ok(oks[0])} (dPm); df: {ok(oks[1])}"])
+    return cpu_claim, claims
+
+
+def laguerre_stability(system, study, controller_name: str, poles=(0.1, 0.3)):
+    """Nominal closed-loop spectral radius of the Laguerre MPC for each pole ``a`` and the
+    claim "a = 0.1 is needed to ensure the MPC stability"; ``(rows, claim_rows)``."""
+    from ..analysis.closed_loop import closed_loop_radius
+    from .build import build_controller
+
+    rows = []
+    for a in poles:
+        radius = closed_loop_radius(system, build_controller(system, study, controller_name, a=a))
+        rows.append([f"{a:.1f}", radius, "stable" if radius < 1 else "unstable"])
+    verdict = "confirmed" if rows[1][2] == "unstable" else "not confirmed"
+    claim = [["a = 0.1 is needed to ensure the MPC stability", "Sec. 4.5.2",
+              f"nominal closed-loop spectral radius {rows[0][1]:.4f} (a 0.1), "
+              f"{rows[1][1]:.4f} (a 0.3)", verdict]]
+    return rows, claim

@@ -1,10 +1,13 @@
-"""The figures the chapter notebooks share: per-area responses of a run."""
+"""Figures of the chapter notebooks that take more than a few plotting calls: per-area
+responses of a run, and the chapter-2 capability chart and static-stability circles."""
 
 from __future__ import annotations
 
 import matplotlib.pyplot as plt
 
-__all__ = ["area_responses", "response_figure", "DEFAULT_SIGNALS", "WITH_CONTROL"]
+__all__ = ["area_responses", "response_figure", "capability_chart", "static_stability",
+           "case_responses", "overshoot_bars",
+           "DEFAULT_SIGNALS", "WITH_CONTROL"]
 
 #: Signals of Figs. 3.11 and 3.14-3.15, with their axis labels.
 DEFAULT_SIGNALS = (("df", r"$\Delta f$ [Hz]"), ("dPm", r"$\Delta P_m$ [pu]"),
@@ -46,5 +49,120 @@ def response_figure(trace, title: str, reference=None):
     axes[0].legend(ncol=3, fontsize=8, loc="upper right")
     axes[0].set_title(title)
     axes[1].set_xlabel("t [s]")
+    fig.tight_layout()
+    return fig
+
+
+def capability_chart(chart, stability_margin: float, rated_power_factor: float, vt, xs, xe):
+    """Fig. 2.2: the P-Q capability chart of a machine (:func:`lfc.model.machine.pq_capability_points`)."""
+    fig, ax = plt.subplots(figsize=(7, 6))
+    ax.fill(chart.boundary[:, 0], chart.boundary[:, 1], color="tab:green", alpha=0.15,
+            label="permitted operation")
+    ax.plot(*chart.armature.T, label="armature-current limit")
+    ax.plot(*chart.field.T, label=f"field-current limit (E = {chart.e_max:.3f} pu)")
+    ax.plot(*chart.prime_mover.T, label=f"prime-mover limit (P = {chart.p_max:g} pu)")
+    ax.plot(*chart.stability.T, "k--", label="static stability limit (2.34)")
+    ax.plot(*chart.practical_stability.T, "k:",
+            label=f"practical limit ({stability_margin:g} pu margin)")
+    ax.plot(*chart.rated_point, "ko")
+    ax.annotate(f"rated\n{rated_power_factor:g} pf", chart.rated_point, xytext=(8, -4),
+                textcoords="offset points")
+    ax.axvline(0.0, color="grey", lw=0.6)
+    ax.set_xlim(-1.1, 1.1)
+    ax.set_ylim(0.0, 1.25)
+    ax.set_aspect("equal")
+    ax.set_xlabel("Q [pu]  (under-excited < 0 < over-excited)")
+    ax.set_ylabel("P [pu]")
+    ax.set_title(f"Capability chart, Vt = {vt:g}, Xs = {xs:g}, Xe = {xe:g} pu (Fig. 2.2)")
+    ax.legend(loc="lower left", fontsize=8)
+    return fig
+
+
+def static_stability(circles: dict, limit, vt, xs, xe, n_grid: int):
+    """Fig. 2.4: the constant-δ circles (2.30)-(2.33) over the load-angle contours of the
+    phasor solution (:func:`lfc.model.machine.operating_point`) and the stable region
+    δ < 90° (2.34)."""
+    import numpy as np
+
+    from ..model import machine
+
+    degrees = sorted(circles)
+    q_lo = min(c.q0 - c.radius for c in circles.values()) - 0.1
+    q_hi = max(c.q0 + c.radius for c in circles.values()) + 0.1
+    p_hi = min(3.0, max(c.p0 + c.radius for c in circles.values()) + 0.1)
+    qg, pg = np.meshgrid(np.linspace(q_lo, q_hi, n_grid), np.linspace(0.01, p_hi, n_grid))
+    delta_grid = np.vectorize(lambda p, q: machine.operating_point(p, q, vt, xs, xe).delta)(pg, qg)
+
+    fig, ax = plt.subplots(figsize=(7.5, 5))
+    cs = ax.contour(qg, pg, np.degrees(delta_grid), levels=degrees,
+                    colors="grey", linewidths=3, alpha=0.4)
+    ax.clabel(cs, fmt="%g°", fontsize=8)
+    phi = np.linspace(0.0, 2.0 * np.pi, 721)
+    for deg, c in circles.items():
+        p_c, q_c = c.p0 + c.radius * np.cos(phi), c.q0 + c.radius * np.sin(phi)
+        style = dict(color="k", lw=1.5) if deg == 90.0 else dict(lw=1)
+        ax.plot(np.where(p_c >= 0, q_c, np.nan), np.where(p_c >= 0, p_c, np.nan),
+                label=f"δ = {deg:g}° circle (2.30)", **style)
+    q_fill = np.linspace(limit.q0 - limit.radius, limit.q0 + limit.radius, 400)
+    ax.fill_between(q_fill, np.sqrt(np.clip(limit.radius**2 - (q_fill - limit.q0) ** 2, 0, None)),
+                    color="tab:blue", alpha=0.08, label="δ < 90° (stable)")
+    ax.set_xlim(q_lo, q_hi)
+    ax.set_ylim(0.0, p_hi)
+    ax.set_aspect("equal")
+    ax.set_xlabel("Q [pu]")
+    ax.set_ylabel("P [pu]")
+    ax.set_title("Constant-δ circles and the static stability limit (Fig. 2.4)\n"
+                 "grey: δ contours of the phasor solution")
+    ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=8)
+    return fig
+
+
+def case_responses(traces: dict, kind: str, cases, seeds: dict, title: str, reference=None):
+    """Δf and ΔPm of ``kind`` in each case side by side (Figs. 4.9-4.10), with the
+    ``reference`` controller's run dashed grey."""
+    fig, axes = plt.subplots(2, len(cases), figsize=(10, 5.2), sharex=True)
+    for j, label in enumerate(cases):
+        tr = traces[label, kind]
+        for r, (name, unit) in enumerate((("df", "Δf [Hz]"), ("dPm", "ΔPm [pu]"))):
+            ax = axes[r, j]
+            if reference is not None:
+                ref = traces[label, reference]
+                ax.plot(ref.t, ref.signal(name), color="0.6", ls="--", lw=0.8)
+            for i in range(tr.n_areas):
+                ax.plot(tr.t, tr.signal(name)[:, i], lw=1.0, label=f"area {i + 1}")
+            ax.set_ylabel(unit)
+            ax.grid(alpha=0.3)
+        axes[0, j].set_title(f"({'abcdefgh'[j]}) case {label}, seed {seeds[label]}")
+        axes[1, j].set_xlabel("t [s]")
+    axes[0, 0].legend(fontsize=8)
+    fig.suptitle(title)
+    fig.tight_layout()
+    return fig
+
+
+def overshoot_bars(comparisons: dict, published: dict, signal: str, cases, controllers,
+                   n_areas: int, title: str):
+    """Our overshoot (bars, 95 % interval) beside the thesis's (diamonds) per area, for each
+    case and controller (Figs. 4.11-4.12); ``controllers[0]`` is the baseline."""
+    import numpy as np
+
+    fig, ax = plt.subplots(figsize=(7.5, 3.4))
+    k = 0
+    areas = range(n_areas)
+    for label in cases:
+        for kind in controllers:
+            ivs = [comparisons[label, f"{signal}_overshoot", a].baseline if kind == controllers[0]
+                   else comparisons[label, f"{signal}_overshoot", a].candidate for a in areas]
+            x = np.arange(n_areas) + (k - 1.5) * 0.2
+            ax.bar(x, [v.mean for v in ivs], width=0.19, label=f"{kind}, case {label}",
+                   yerr=[[v.mean - v.low for v in ivs], [v.high - v.mean for v in ivs]], capsize=2)
+            ax.plot(x, [published[signal, "overshoot", str(a + 1), kind, label] for a in areas],
+                    "kd", ms=4)
+            k += 1
+    ax.set_xticks(range(n_areas), [f"area {a + 1}" for a in areas])
+    ax.set_ylabel("overshoot")
+    ax.set_title(title)
+    ax.legend(fontsize=7, ncol=2)
+    ax.grid(alpha=0.3, axis="y")
     fig.tight_layout()
     return fig
