@@ -279,6 +279,16 @@ def write_step_tables(out, res: dict, tag: str, props_name: str, perf_name: str,
               comments=[f"Reproduced by lfc, {tag}; Cp = (USL - LSL)/(6 sigma)"], show=False)
 
 
+def write_reproduced(out, res: dict, label: str, props_name: str, perf_name: str,
+                     spec_limit: float = 0.5) -> None:
+    """:func:`write_step_tables` for both bases: ``props_name``/``perf_name`` for the primary
+    definitions, the same with ``_alt`` for the alternative ones."""
+    for basis, suffix in (("primary", ""), ("alternative", "_alt")):
+        write_step_tables(out, res[basis], f"{label}, {basis} definitions",
+                          props_name.replace(".csv", f"{suffix}.csv"),
+                          perf_name.replace(".csv", f"{suffix}.csv"), spec_limit)
+
+
 def comparison_table(res: dict, published_props: dict, published_perf: dict):
     """Published (pub), primary (rep) and alternative (alt) values side by side, per area.
 
@@ -379,8 +389,12 @@ def controller_calls(t_end: float, sample_time: float) -> int:
     return int(np.floor(t_end / sample_time + 1e-9)) + 1
 
 
-def cpu_rows(runs: dict, thesis_cpu: dict, calls: dict, fast: bool) -> list:
-    """Rows of the CPU-time table (Sec. 3.5c) for runs {"PI": Trace, "MPC": Trace}."""
+def cpu_rows(runs: dict, published, calls: dict, fast: bool) -> list:
+    """Rows of the CPU-time table (Sec. 3.5c) for runs {"PI": Trace, "MPC": Trace} beside
+    the thesis's (``cpu_times.csv``, section 3.5c)."""
+    cpu = published.columns()
+    thesis_cpu = {c: v for s, c, v in zip(cpu["section"], cpu["controller"], cpu["cpu_time_s"])
+                  if s == "3.5c"}
     na = "n/a (fast mode)"
     wall = {name: runs[name].metadata["wall_time"] for name in runs}
     rows = []

@@ -12,7 +12,8 @@ from .runs import accepted_fraction, model_updates
 __all__ = ["imc_table", "IMC_TABLE_HEADER", "paper_rows", "PAPER_HEADER", "adaptation_row",
            "model_parameter_rows", "comparison_lookup", "table_4_4_rows", "table_4_5_rows",
            "elm_cpu_rows", "model_size_rows", "elm_claims", "laguerre_stability",
-           "TABLE_4_4_HEADER", "TABLE_4_5_HEADER", "CLAIM_HEADER"]
+           "TABLE_4_4_HEADER", "TABLE_4_5_HEADER", "CLAIM_HEADER", "filter_sensitivity",
+           "cpu_rows", "SENSITIVITY_HEADER", "pem_claims"]
 
 IMC_TABLE_HEADER = ["metric", "area", "case", "MPC published", "MPC ours", "IMC-MPC published",
                     "IMC static ours", "IMC adaptive ours", "claimed", "diff static",
@@ -238,3 +239,81 @@ def laguerre_stability(system, study, controller_name: str, poles=(0.1, 0.3)):
               f"nominal closed-loop spectral radius {rows[0][1]:.4f} (a 0.1), "
               f"{rows[1][1]:.4f} (a 0.3)", verdict]]
     return rows, claim
+
+
+# -- Sec. 4.5.1: the PEM study ---------------------------------------------------------------
+
+SENSITIVITY_HEADER = ["filter_time_constant", "controller", "metric", "area", "IMC ours",
+                      "claimed", "diff IMC - MPC", "verdict"]
+
+
+def filter_sensitivity(study, system, case: str, maker, baseline_metrics, seeds, taus,
+                       published: dict, *, t_end=None, n_areas: int):
+    """Case-I runs of the static and adaptive IMC-MPC for each IMC filter time constant
+    λ (F = 1/(λ s + 1)), paired with the MPC runs ``baseline_metrics`` of the same seeds.
+
+    ``maker(kind, **imc_overrides)`` is a controller factory; ``published`` maps a signal to
+    the lookup of Table 4.1/4.2. Returns ``(rows, {(λ, kind, metric, area): Interval})``.
+    """
+    from .runs import compare, run_seeds
+
+    rows, diffs = [], {}
+    for tau in taus:
+        for kind in ("IMC static", "IMC adaptive"):
+            res = run_seeds(study, system, case, maker(kind, filter_time_constant=tau), seeds,
+                            t_end=t_end)
+            comps = {(c.metric, c.area): c for c in compare(baseline_metrics, res.metrics)}
+            for metric in ("df_overshoot", "df_std", "dPm_overshoot", "dPm_std"):
+                signal, name = metric.split("_", 1)
+                for a in range(n_areas):
+                    p = published[signal]
+                    claim, sign = claimed_direction(p[name, str(a + 1), "MPC", "I"],
+                                                    p[name, str(a + 1), "IMC-MPC", "I"])
+                    c = comps[metric, a]
+                    rows.append([tau, kind, metric, a + 1, fmt_iv(c.candidate), claim,
+                                 fmt_iv(c.difference, ".5f"),
+                                 c.verdict(sign) if sign else claim])
+                    diffs[tau, kind, metric, a] = c.difference
+    return rows, diffs
+
+
+def cpu_rows(runs: dict, cases, controllers, fast: bool) -> list:
+    """[case, controller, mean run wall time [s], mean re-identification time [ms]] (the
+    plain MPC has no re-identification: "-")."""
+    rows = []
+    for label in cases:
+        for kind in controllers:
+            r = runs[label, kind]
+            if fast:
+                rows.append([label, kind, "n/a (fast mode)", "n/a (fast mode)"])
+                continue
+            reid = [] if kind == "MPC" else [t for c in r.controllers
+                                             for t in c.reidentification_times_]
+            rows.append([label, kind, round(float(np.mean(r.wall_time)), 2),
+                         round(1e3 * float(np.mean(reid)), 1) if reid else "-"])
+    return rows
+
+
+def pem_claims(cases, n_areas: int) -> list:
+    """The claims of Sec. 4.5.1d as data (:class:`lfc.study.claims.Claim`)."""
+    from .claims import Claim
+
+    areas = range(n_areas)
+    return [
+        Claim("For case I and II, IMC-MPC gives very good response in area 1 and 3",
+              "Sec. 4.5.1d, Table 4.1 overshoot",
+              tuple((c, "df_overshoot", a) for c in ("I", "II") for a in (0, 2)), -1),
+        Claim("IMC-MPC is superior in all areas of case III",
+              "Sec. 4.5.1d, Table 4.1 overshoot and std",
+              tuple(("III", m, a) for m in ("df_overshoot", "df_std") for a in areas), -1),
+        Claim("IMC-MPC has high decay ratio in most areas and cases",
+              "Sec. 4.5.1d, Table 4.1 decay ratio",
+              tuple((c, "df_decay_ratio", a) for c in cases for a in areas), +1, "most"),
+        Claim("IMC-MPC has perfect (smaller) prime-mover overshoot in all areas and all cases",
+              "Sec. 4.5.1d, Table 4.2 overshoot",
+              tuple((c, "dPm_overshoot", a) for c in cases for a in areas), -1),
+        Claim("IMC-MPC is more dynamic: higher σ and DR",
+              "Sec. 4.5.1d, Table 4.2 std and decay ratio",
+              tuple((c, m, a) for m in ("dPm_std", "dPm_decay_ratio") for c in cases
+                    for a in areas), +1),
+    ]

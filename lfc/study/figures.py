@@ -6,7 +6,8 @@ from __future__ import annotations
 import matplotlib.pyplot as plt
 
 __all__ = ["area_responses", "response_figure", "capability_chart", "static_stability",
-           "case_responses", "overshoot_bars",
+           "case_responses", "overshoot_bars", "filter_sensitivity", "internal_model_diagonals",
+           "controller_comparison", "sequence_responses",
            "DEFAULT_SIGNALS", "WITH_CONTROL"]
 
 #: Signals of Figs. 3.11 and 3.14-3.15, with their axis labels.
@@ -165,4 +166,72 @@ def overshoot_bars(comparisons: dict, published: dict, signal: str, cases, contr
     ax.legend(fontsize=7, ncol=2)
     ax.grid(alpha=0.3, axis="y")
     fig.tight_layout()
+    return fig
+
+
+def filter_sensitivity(diffs: dict, taus, n_areas: int):
+    """IMC − MPC overshoot of Δf and ΔPm (mean and 95 % interval) against the IMC filter
+    time constant, static and adaptive, per area."""
+    import numpy as np
+
+    fig, axes = plt.subplots(1, 2, figsize=(9, 3.4), sharey=False)
+    for ax, metric in zip(axes, ("df_overshoot", "dPm_overshoot")):
+        for j, kind in enumerate(("IMC static", "IMC adaptive")):
+            for a in range(n_areas):
+                d = [diffs[tau, kind, metric, a] for tau in taus]
+                x = np.array(taus) + (a - 1) * 0.02 + j * 0.005
+                ax.errorbar(x, [v.mean for v in d],
+                            yerr=[[v.mean - v.low for v in d], [v.high - v.mean for v in d]],
+                            marker="o" if j else "s", ms=3, lw=0.8, capsize=2,
+                            color=f"C{a}", ls="-" if j else ":", label=f"{kind}, area {a + 1}")
+        ax.axhline(0, color="k", lw=0.6)
+        ax.set_xlabel("filter time constant λ [s]")
+        ax.set_title(f"{metric}: IMC − MPC (case I)")
+        ax.grid(alpha=0.3)
+    axes[0].legend(fontsize=6)
+    fig.tight_layout()
+    return fig
+
+
+def internal_model_diagonals(t, diag_a, diag_b, nominal):
+    """diag(A) and diag(B) of the identified internal model over time, with the nominal
+    model's dashed."""
+    fig, axes = plt.subplots(1, 2, figsize=(9, 3.2))
+    for ax, diag, mat, name in ((axes[0], diag_a, nominal.A, "A"), (axes[1], diag_b, nominal.B, "B")):
+        for i in range(diag.shape[1]):
+            ax.step(t, diag[:, i], where="post", color=f"C{i}", label=f"{name}[{i + 1},{i + 1}]")
+            ax.axhline(mat[i, i], color=f"C{i}", ls="--", lw=0.7)
+        ax.set_xlabel("t [s]")
+        ax.set_title(f"diag({name}) of the internal model")
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=7)
+    fig.tight_layout()
+    return fig
+
+
+def controller_comparison(traces: dict):
+    """Δf and ΔPm of several controllers' runs ({label: Trace}), one column per area."""
+    first = next(iter(traces.values()))
+    n = first.n_areas
+    fig, axes = plt.subplots(2, n, figsize=(10, 4.5), sharex=True)
+    for i in range(n):
+        for lab, tr in traces.items():
+            axes[0, i].plot(tr.t, tr.df[:, i], lw=1, label=lab)
+            axes[1, i].plot(tr.t, tr.dPm[:, i], lw=1, label=lab)
+        axes[0, i].set_title(f"area {i + 1}")
+        axes[1, i].set_xlabel("t [s]")
+    axes[0, 0].set_ylabel(r"$\Delta f$ [Hz]")
+    axes[1, 0].set_ylabel(r"$\Delta P_m$ [pu]")
+    axes[0, 0].legend(fontsize=7)
+    fig.tight_layout()
+    return fig
+
+
+def sequence_responses(trace, title: str, band: float, period: float, n_periods: int = 5):
+    """:func:`area_responses` of a Table 3.6 sequence run with ΔPL ± ``band`` shaded and the
+    period boundaries dotted (Figs. 3.14-3.15)."""
+    fig = area_responses(trace, title, band=band)
+    for ax in fig.axes:
+        for k in range(1, n_periods):
+            ax.axvline(k * period, color="0.6", lw=0.6, ls=":")
     return fig
