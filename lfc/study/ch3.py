@@ -421,6 +421,19 @@ def step_claims(r_pi: dict, r_mpc: dict) -> dict:
     }
 
 
+#: The step-response claims C1-C5 of Sec. 3.5c as data: id, claim, source, the column it
+#: compares (PI against MPC, :func:`step_claims`), its unit and digits, and how the printed
+#: Tables 3.2-3.5 read ("{}" is the count of areas where they agree).
+STEP_CLAIMS = (
+    ("C1", "PI has a faster rise time than MPC", "Sec. 3.5c", "Tr", " s", 3, "yes ({})"),
+    ("C2", "PI has a faster peak time than MPC", "Sec. 3.5c", "Tp", " s", 3, "yes ({})"),
+    ("C3", "PI settles later than MPC (higher Ts)", "Sec. 3.5c, 3.6", "Ts", " s", 3,
+     "no ({}; PI Ts printed 0)"),
+    ("C4", "PI has the smaller POR", "Sec. 3.5c", "POR", "", 4, "partly ({})"),
+    ("C5", "PI has the higher DR", "Sec. 3.5c", "DR", "", 4, "partly ({}; only area 2)"),
+)
+
+
 def claims_table(*, res_pi, res_mpc, crossings, published, spec_limit, steady_df, tr_none,
                  t_step, controllability, calls, wall_ratio, fast):
     """The chapter-3 claims C1-C11 with their evidence and verdicts; ``(header, rows)``.
@@ -442,40 +455,26 @@ def claims_table(*, res_pi, res_mpc, crossings, published, spec_limit, steady_df
     seqv = {d: {"C7": periods_crossed(crossings["PI", d]) == [2, 3, 4, 5],
                 "C8": int(crossings["MPC", d].sum()) == 0} for d in CROSSING_DEFINITIONS}
     P, M = res_pi["primary"], res_mpc["primary"]
-    fmt3 = lambda a: ", ".join(f"{v:.3f}" for v in a)  # noqa: E731
-    fmt4 = lambda a: ", ".join(f"{v:.4f}" for v in a)  # noqa: E731
+    fmt = lambda a, d=4: ", ".join(f"{v:.{d}f}" for v in a)  # noqa: E731
     per = {name: " ".join(map(str, periods_crossed(crossings[name, "overshoot"]))) or "none"
            for name in ("PI", "MPC")}
     ok = lambda b: "confirmed" if b else "not confirmed"  # noqa: E731
     interconnected = controllability[-1]
     fully_controllable = interconnected[3] == interconnected[1]
     rows = [
-        ["C1", "PI has a faster rise time than MPC", "Sec. 3.5c",
-         f"Tr PI {fmt3(P['Tr'])} s; MPC {fmt3(M['Tr'])} s ({prim['C1']}/3 areas)",
-         verdict(prim["C1"]), f"{verdict(alt['C1'])} ({alt['C1']}/3)",
-         f"yes ({pub_step['C1']}/3)"],
-        ["C2", "PI has a faster peak time than MPC", "Sec. 3.5c",
-         f"Tp PI {fmt3(P['Tp'])} s; MPC {fmt3(M['Tp'])} s ({prim['C2']}/3 areas)",
-         verdict(prim["C2"]), f"{verdict(alt['C2'])} ({alt['C2']}/3)",
-         f"yes ({pub_step['C2']}/3)"],
-        ["C3", "PI settles later than MPC (higher Ts)", "Sec. 3.5c, 3.6",
-         f"Ts PI {fmt3(P['Ts'])} s; MPC {fmt3(M['Ts'])} s ({prim['C3']}/3 areas)",
-         verdict(prim["C3"]), f"{verdict(alt['C3'])} ({alt['C3']}/3)",
-         f"no ({pub_step['C3']}/3; PI Ts printed 0)"],
-        ["C4", "PI has the smaller POR", "Sec. 3.5c",
-         f"POR PI {fmt4(P['POR'])}; MPC {fmt4(M['POR'])} ({prim['C4']}/3 areas)",
-         verdict(prim["C4"]), f"{verdict(alt['C4'])} ({alt['C4']}/3)",
-         f"partly ({pub_step['C4']}/3)"],
-        ["C5", "PI has the higher DR", "Sec. 3.5c",
-         f"DR PI {fmt4(P['DR'])}; MPC {fmt4(M['DR'])} ({prim['C5']}/3 areas)",
-         verdict(prim["C5"]), f"{verdict(alt['C5'])} ({alt['C5']}/3)",
-         f"partly ({pub_step['C5']}/3; only area 2)"],
+        [cid, text, source,
+         f"{col} PI {fmt(P[col], digits)}{unit}; MPC {fmt(M[col], digits)}{unit} "
+         f"({prim[cid]}/{n} areas)",
+         verdict(prim[cid]), f"{verdict(alt[cid])} ({alt[cid]}/{n})",
+         printed.format(f"{pub_step[cid]}/{n}")]
+        for cid, text, source, col, unit, digits, printed in STEP_CLAIMS
+    ] + [
         ["C6", "MPC has Cp > 1 in every area", "Sec. 3.5b",
-         f"Cp (USL-LSL)/(6 sigma) {fmt4(M['Cp'])}; 2/(6 sigma) {fmt4(M['Cp_thesis'])}",
+         f"Cp (USL-LSL)/(6 sigma) {fmt(M['Cp'])}; 2/(6 sigma) {fmt(M['Cp_thesis'])}",
          verdict(prim["C6"]),
          f"{verdict(int(np.sum(M['Cp_thesis'] > 1)))} with 2/(6 sigma); "
          f"{verdict(alt['C6'])} on dPm",
-         f"printed yes ({pub_step['C6']}/3); {pub_cp_limits}/3 with the printed limits"],
+         f"printed yes ({pub_step['C6']}/{n}); {pub_cp_limits}/{n} with the printed limits"],
         ["C7", "PI's dPm deviation crosses 0.005 pu at the 2nd-5th disturbance", "Sec. 3.5c",
          f"periods with a crossing: {per['PI']} (overshoot reading)",
          ok(seqv["overshoot"]["C7"]),
@@ -494,7 +493,7 @@ def claims_table(*, res_pi, res_mpc, crossings, published, spec_limit, steady_df
          "machine- and implementation-dependent", "yes (31.82 s < 32.79 s)"],
         ["C10", "Without control the frequency decays to about 1.6 Hz", "Sec. 3.5",
          f"df analytic {steady_df:.4f} Hz; simulated at {t_step:g} s "
-         f"{fmt4(tr_none.df[-1])} Hz",
+         f"{fmt(tr_none.df[-1])} Hz",
          ok(round(abs(steady_df), 1) == 1.6),
          "as a deviation of -1.6 Hz (to 48.4 Hz), not a frequency of 1.6 Hz", "n/a"],
         ["C11", "Rank of each A_i is 4, therefore fully controllable", "Sec. 3.5",
@@ -539,7 +538,8 @@ def sensitivity_rows(system, experiment, name: str, *, sample_times, rate_weight
             c8 = int(crossing_counts(tr_q, "overshoot", period, threshold).sum()) == 0
             default = ts == base.sample_time and rw == base.rate_weight
             rows.append([float(rw), float(ts), np_, "yes" if default else "",
-                         *(f"{v[k]}/3" for k in ("C1", "C2", "C3", "C4", "C5", "C6")),
+                         *(f"{v[k]}/{system.n_areas}"
+                           for k in ("C1", "C2", "C3", "C4", "C5", "C6")),
                          "yes" if c8 else "no", float(np.max(np.abs(tr_s.df))),
                          float(np.mean(r["Cp"]))])
     return rows
