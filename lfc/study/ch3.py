@@ -26,6 +26,8 @@ from __future__ import annotations
 import numpy as np
 from ..analysis import metrics
 from ..analysis.controllability import controllability_rank, uncontrollable_modes
+from ..sim.simulate import simulate
+from .build import build_controller
 
 __all__ = [
     "peak_properties", "step_timing",
@@ -517,9 +519,6 @@ def sensitivity_rows(system, experiment, name: str, *, sample_times, rate_weight
 
     Rows: r_w, Ts, Np, default?, C1-C6 ("k/3"), C8 ("yes"/"no"), max |Δf|, mean Cp.
     """
-    from ..sim.simulate import simulate
-    from .build import build_controller
-
     base = experiment.controller(name)
     opts = experiment.plant_options()
     window = base.prediction_horizon * base.sample_time

@@ -5,9 +5,12 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..analysis.stats import claimed_direction
+from ..analysis.closed_loop import closed_loop_radius
+from ..analysis.stats import claimed_direction, mean_interval, verdict
 from .artefacts import format_interval as fmt_iv
-from .runs import accepted_fraction, model_updates
+from .build import build_controller, build_identifier
+from .claims import Claim, claim_verdict
+from .runs import accepted_fraction, compare, held_out_fit, model_updates, run_seeds
 
 __all__ = ["imc_table", "IMC_TABLE_HEADER", "paper_rows", "PAPER_HEADER", "adaptation_row",
            "model_parameter_rows", "comparison_lookup", "table_4_4_rows", "table_4_5_rows",
@@ -116,8 +119,6 @@ def table_4_4_rows(published: dict, comparisons: dict, cases, n_areas: int) -> l
 def table_4_5_rows(published: dict, comparisons: dict, runs: dict, cases, n_areas: int) -> list:
     """Rows of Table 4.5 (:data:`TABLE_4_5_HEADER`): IAE, ISE, ITAE of Δf per area and for
     the area mean of each run ("avg"), published beside ours."""
-    from .runs import compare
-
     rows = []
     for label in cases:
         for area in [str(a) for a in range(1, n_areas + 1)] + ["avg"]:
@@ -139,8 +140,6 @@ def elm_cpu_rows(published, runs: dict, cases, fast: bool):
 
     ``published`` is the ``cpu_times.csv`` table. Returns ``(rows, {case: Interval})``.
     """
-    from ..analysis.stats import mean_interval
-
     cpu = {(r[1], r[2]): float(r[3]) for r in published.cells if r[0] == "4.5.2"}
     rows, ratio = [], {}
     for label in cases:
@@ -160,9 +159,6 @@ def model_size_rows(study, identifier_name: str, sizes, windows: dict, validate,
                     sample_time: float) -> list:
     """Held-out fit and stability of the LS reference and of ELMs of ``sizes`` hidden
     neurons, trained on each of ``windows`` ({label: Trace}) and scored on ``validate``."""
-    from .build import build_identifier
-    from .runs import held_out_fit
-
     rows = []
     for wname, tr in windows.items():
         cands = [("LS (reference)", build_identifier(study, "ls"), True)]
@@ -182,9 +178,6 @@ def elm_claims(comparisons: list, runs: dict, ratio: dict, ref27, cpu_band, fast
 
     ``ref27`` is the ``ref27_case1.csv`` table (overshoot of the adaptive model of [27]).
     """
-    from ..analysis.stats import mean_interval, verdict
-    from .claims import claim_verdict
-
     areas = range(n_areas)
     both = ("I", "II")
     claims = []
@@ -227,9 +220,6 @@ def elm_claims(comparisons: list, runs: dict, ratio: dict, ref27, cpu_band, fast
 def laguerre_stability(system, study, controller_name: str, poles=(0.1, 0.3)):
     """Nominal closed-loop spectral radius of the Laguerre MPC for each pole ``a`` and the
     claim "a = 0.1 is needed to ensure the MPC stability"; ``(rows, claim_rows)``."""
-    from ..analysis.closed_loop import closed_loop_radius
-    from .build import build_controller
-
     rows = []
     for a in poles:
         radius = closed_loop_radius(system, build_controller(system, study, controller_name, a=a))
@@ -255,8 +245,6 @@ def filter_sensitivity(study, system, case: str, maker, baseline_metrics, seeds,
     ``maker(kind, **imc_overrides)`` is a controller factory; ``published`` maps a signal to
     the lookup of Table 4.1/4.2. Returns ``(rows, {(λ, kind, metric, area): Interval})``.
     """
-    from .runs import compare, run_seeds
-
     rows, diffs = [], {}
     for tau in taus:
         for kind in ("IMC static", "IMC adaptive"):
@@ -296,8 +284,6 @@ def cpu_rows(runs: dict, cases, controllers, fast: bool) -> list:
 
 def pem_claims(cases, n_areas: int) -> list:
     """The claims of Sec. 4.5.1d as data (:class:`lfc.study.claims.Claim`)."""
-    from .claims import Claim
-
     areas = range(n_areas)
     return [
         Claim("For case I and II, IMC-MPC gives very good response in area 1 and 3",

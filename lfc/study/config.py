@@ -14,12 +14,12 @@ Readers: :func:`load_experiment`, :func:`load_study`, :func:`notebook_parameters
 
 from __future__ import annotations
 
-from pathlib import Path
 from typing import Annotated, Literal, Union
 
-from pydantic import BaseModel, ConfigDict, Field, PrivateAttr, ValidationInfo, model_validator
+from pydantic import (BaseModel, ConfigDict, Field, PrivateAttr, ValidationError,
+                      ValidationInfo, model_validator)
 
-from .._validation import ParameterFileError, read_toml, validate_file
+from .._validation import ParameterFileError, _location, _message, read_toml, validate_file
 
 __all__ = [
     "ExperimentFileError", "NotebookParameterError",
@@ -345,10 +345,6 @@ class _FieldError(ValueError):
 
 def _read(schema, path, context: dict | None = None):
     """Parse and validate one study file; the first error becomes one line."""
-    from pydantic import ValidationError
-
-    from .._validation import _location, _message
-
     data, src = read_toml(path, ExperimentFileError)
     try:
         model = schema.model_validate(data, context=context)

@@ -4,6 +4,9 @@ responses of a run, and the chapter-2 capability chart and static-stability circ
 from __future__ import annotations
 
 import matplotlib.pyplot as plt
+import numpy as np
+
+from ..model import machine
 
 __all__ = ["area_responses", "response_figure", "capability_chart", "static_stability",
            "case_responses", "overshoot_bars", "filter_sensitivity", "internal_model_diagonals",
@@ -83,10 +86,6 @@ def static_stability(circles: dict, limit, vt, xs, xe, n_grid: int):
     """Fig. 2.4: the constant-δ circles (2.30)-(2.33) over the load-angle contours of the
     phasor solution (:func:`lfc.model.machine.operating_point`) and the stable region
     δ < 90° (2.34)."""
-    import numpy as np
-
-    from ..model import machine
-
     degrees = sorted(circles)
     q_lo = min(c.q0 - c.radius for c in circles.values()) - 0.1
     q_hi = max(c.q0 + c.radius for c in circles.values()) + 0.1
@@ -145,8 +144,6 @@ def overshoot_bars(comparisons: dict, published: dict, signal: str, cases, contr
                    n_areas: int, title: str):
     """Our overshoot (bars, 95 % interval) beside the thesis's (diamonds) per area, for each
     case and controller (Figs. 4.11-4.12); ``controllers[0]`` is the baseline."""
-    import numpy as np
-
     fig, ax = plt.subplots(figsize=(7.5, 3.4))
     k = 0
     areas = range(n_areas)
@@ -172,8 +169,6 @@ def overshoot_bars(comparisons: dict, published: dict, signal: str, cases, contr
 def filter_sensitivity(diffs: dict, taus, n_areas: int):
     """IMC − MPC overshoot of Δf and ΔPm (mean and 95 % interval) against the IMC filter
     time constant, static and adaptive, per area."""
-    import numpy as np
-
     fig, axes = plt.subplots(1, 2, figsize=(9, 3.4), sharey=False)
     for ax, metric in zip(axes, ("df_overshoot", "dPm_overshoot")):
         for j, kind in enumerate(("IMC static", "IMC adaptive")):
