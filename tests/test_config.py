@@ -124,3 +124,22 @@ def test_bad_notebook_parameters_name_the_parameter(values, message):
     with pytest.raises(NotebookParameterError) as info:
         notebook_parameters(_namespace(**values), "ch4_kalman_identifier")
     assert message in str(info.value) and "\n" not in str(info.value)
+
+
+def test_open_notebook_sets_up_outputs_and_checks_names(tmp_path):
+    from lfc.study.session import FAST_SEEDS, open_notebook
+
+    root = DATA.parents[1]
+    ns = _namespace(output_dir=str(tmp_path / "out"), system_file=str(root / "data/systems/three_area.toml"),
+                    study_file=str(CH4), identifier_names=["ls", "kalman"])
+    nb = open_notebook(ns, "ch4_kalman_identifier")
+    assert nb.seeds == list(range(FAST_SEEDS)) and nb.t_end == 8.0
+    assert nb.study.identifier("kalman").kind == "kalman" and nb.system.n_areas == 3
+    assert sorted(p.name for p in (tmp_path / "out").iterdir()) == [
+        "figures", "tables", "timings", "traces"]
+    with pytest.raises(NotebookParameterError, match=r"^ch4_kalman_identifier parameter "
+                                                     r"'identifier_names' = 'kalmann': .*"
+                                                     r"identifiers\.kalmann: no such"):
+        open_notebook({**ns, "identifier_names": ["ls", "kalmann"]}, "ch4_kalman_identifier")
+    with pytest.raises(NotebookParameterError, match="'controller_name' = 'mpc'"):
+        open_notebook({**ns, "controller_name": "mpc"}, "ch4_kalman_identifier")

@@ -26,6 +26,8 @@ __all__ = [
     "PIConfig", "MPCConfig", "LaguerreConfig", "ConstraintsConfig", "ControllerConfig",
     "ExperimentFile", "StudyFile", "CaseConfig", "IMCConfig", "IdentifierConfig",
     "load_experiment", "load_study", "identifier_regressors", "notebook_parameters",
+    "Ch2Parameters", "Ch3Parameters", "PemParameters", "ElmParameters", "KalmanParameters",
+    "Ch4Parameters",
     "NOTEBOOK_PARAMETERS", "MAX_PREDICTION_HORIZON", "MAX_SEEDS",
 ]
 
@@ -273,6 +275,10 @@ IdentifierConfig = Annotated[
     Field(discriminator="kind")]
 
 
+#: Identifier tables with a sliding ``window`` [samples].
+_WINDOWED = (LeastSquaresConfig, PEMConfig)
+
+
 def identifier_regressors(n_areas: int, intercept: bool = True) -> int:
     """Regressors of the first-order area model (4.33): Δf(k) and ΔP(k) of every area, plus
     the constant of the IMC's ``intercept``; a window needs at least this many samples."""
@@ -300,7 +306,7 @@ class StudyFile(_File):
                                   f"needs one value per area ({n})", change)
         n_ref = n if n is not None else (counts.pop() if len(counts) == 1 else 1)
         for name, ident in self.identifiers.items():
-            window = getattr(ident, "window", None)
+            window = ident.window if isinstance(ident, _WINDOWED) else None
             intercept = self.imc.intercept and ident.kind != "elm"
             need = identifier_regressors(n_ref, intercept)
             if window is not None and window < need:
@@ -421,6 +427,8 @@ PathStr = Annotated[str, Field(min_length=1)]
 
 
 class Ch2Parameters(_Parameters):
+    """``ch2_power_system_stability``: the single-area and machine models of chapter 2."""
+
     machine_file: PathStr
     table_2_1_file: PathStr
     table_3_1_file: PathStr
@@ -440,6 +448,8 @@ class Ch2Parameters(_Parameters):
 
 
 class Ch3Parameters(_Parameters):
+    """``ch3_load_frequency_control``: the case studies of Sec. 3.5."""
+
     system_file: PathStr
     experiment_file: PathStr
     published_dir: PathStr
@@ -451,23 +461,40 @@ class Ch3Parameters(_Parameters):
     sweep_sample_times: Annotated[list[Positive], Field(min_length=1)]
 
 
-class _Ch4Parameters(_Parameters):
+class Ch4Parameters(_Parameters):
+    """Parameters shared by the chapter-4 notebooks."""
+
     system_file: PathStr
     study_file: PathStr
     n_seeds: Annotated[int, Field(ge=2, le=MAX_SEEDS)]
     controller_name: PathStr
 
+    def identifiers_used(self) -> list:
+        """(parameter, name) of each ``[identifiers]`` table of the study file the notebook
+        uses."""
+        return []
 
-class PemParameters(_Ch4Parameters):
+
+class _OneIdentifier(Ch4Parameters):
+    """A chapter-4 notebook around one identifier, beside the published tables."""
+
     published_dir: PathStr
     identifier_name: PathStr
+
+    def identifiers_used(self) -> list:
+        return [("identifier_name", self.identifier_name)]
+
+
+class PemParameters(_OneIdentifier):
+    """``ch4_imc_pem``: Sec. 4.5.1, with the IMC filter sensitivity."""
+
     filter_time_constants: Annotated[list[NonNegative], Field(min_length=1)]
     n_sensitivity_seeds: Annotated[int, Field(ge=2, le=MAX_SEEDS)]
 
 
-class ElmParameters(_Ch4Parameters):
-    published_dir: PathStr
-    identifier_name: PathStr
+class ElmParameters(_OneIdentifier):
+    """``ch4_imc_elm``: Sec. 4.5.2, with the ELM model-size table."""
+
     hidden_sizes: Annotated[list[Annotated[int, Field(ge=1, le=10_000)]], Field(min_length=1)]
     cpu_ratio_band: Annotated[list[Positive], Field(min_length=2, max_length=2)]
 
@@ -480,11 +507,16 @@ class ElmParameters(_Ch4Parameters):
         return self
 
 
-class KalmanParameters(_Ch4Parameters):
+class KalmanParameters(Ch4Parameters):
+    """``ch4_kalman_identifier``: every identifier side by side."""
+
     identifier_names: Annotated[list[PathStr], Field(min_length=1)]
     train_seed: Seed
     validation_seed: Seed
     chunk: Annotated[int, Field(ge=1, le=10_000)]
+
+    def identifiers_used(self) -> list:
+        return [("identifier_names", name) for name in self.identifier_names]
 
 
 #: The parameters schema of each notebook, by notebook stem.

@@ -12,8 +12,8 @@ from dataclasses import dataclass
 
 from ..model import load_system
 from .artefacts import Outputs, setup_outputs
-from .config import (ExperimentFileError, NotebookParameterError, load_experiment, load_study,
-                     notebook_parameters)
+from .config import (Ch3Parameters, Ch4Parameters, ExperimentFileError, NotebookParameterError,
+                     load_experiment, load_study, notebook_parameters)
 
 __all__ = ["Session", "open_notebook", "FAST_SEEDS", "FAST_T_END"]
 
@@ -74,18 +74,16 @@ def open_notebook(namespace: dict, notebook: str) -> Session:
     """
     params = notebook_parameters(namespace, notebook)
     session = Session(params, setup_outputs(params.output_dir))
-    if hasattr(params, "system_file"):
+    if isinstance(params, Ch3Parameters):
         session.system = load_system(params.system_file)
-    if hasattr(params, "experiment_file"):
         session.experiment = load_experiment(params.experiment_file)
-    if hasattr(params, "study_file"):
+    elif isinstance(params, Ch4Parameters):
+        session.system = load_system(params.system_file)
         study = load_study(params.study_file, n_areas=session.system.n_areas)
         session.study = study
         _named(notebook, "controller_name", study.controller, params.controller_name)
-        if hasattr(params, "identifier_name"):
-            _named(notebook, "identifier_name", study.identifier, params.identifier_name)
-        for name in getattr(params, "identifier_names", ()):
-            _named(notebook, "identifier_names", study.identifier, name)
+        for parameter, name in params.identifiers_used():
+            _named(notebook, parameter, study.identifier, name)
         n = FAST_SEEDS if params.fast else params.n_seeds
         first = study.simulation.first_seed
         session.seeds = list(range(first, first + n))
