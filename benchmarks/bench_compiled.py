@@ -33,7 +33,8 @@ import numpy as np
 import lfc
 from lfc.analysis.closed_loop import closed_loop_matrix
 from lfc.model import zoh
-from lfc.study.experiments import build_controller, load_experiment
+from lfc.study.build import build_controller
+from lfc.study.config import load_experiment
 
 from bench_ch3 import REPEATS, ROOT, TABLE_3_6, THESIS_CPU  # same baselines as bench_ch3
 
@@ -113,15 +114,15 @@ def compile_cost():
 def main():
     system = lfc.load_system(ROOT / "data" / "systems" / "three_area.toml")
     exp = load_experiment(ROOT / "data" / "experiments" / "ch3.toml")
-    specs, dt = exp["controllers"], exp["simulation"]["dt"]
-    t_end = exp["simulation"]["t_end_sequence"]
-    dist = lfc.disturbance.sequence(TABLE_3_6.T, exp["simulation"]["sequence_period"])
+    dt = exp.simulation.dt
+    t_end = exp.simulation.t_end_sequence
+    dist = lfc.disturbance.sequence(TABLE_3_6.T, exp.simulation.sequence_period)
     print(f"300 s Table 3.6 sequence, dt = {dt:g} s ({int(t_end / dt):,} steps), best of "
           f"{REPEATS}; numba {numba.__version__}")
 
     for label, name, thesis in (("PI", "pi", "PI"), ("Laguerre MPC", "laguerre", "MPC"),
                                 ("classical MPC", "mpc", "MPC")):
-        ctrl = build_controller(system, specs[name])
+        ctrl = build_controller(system, exp, name)
         lfc.simulate(system, ctrl, dist, t_end, dt)                       # warm the cache
         ours, trace = best(lambda: lfc.simulate(system, ctrl, dist, t_end, dt))
         generic, ref = best(lambda: lfc.simulate(system, ctrl, dist, t_end, dt,
@@ -146,7 +147,7 @@ def main():
               f"thesis {THESIS_CPU[thesis]:.2f} s")
 
     print("\nConstrained Laguerre MPC (rate and amplitude bounds of ch3.toml)")
-    ctrl = build_controller(system, specs["laguerre_constrained"])
+    ctrl = build_controller(system, exp, "laguerre_constrained")
     lfc.simulate(system, ctrl, dist, t_end, dt)
     ours, trace = best(lambda: lfc.simulate(system, ctrl, dist, t_end, dt), repeat=3)
     active = np.array(ctrl.qp_active_)
@@ -165,7 +166,7 @@ def main():
                                           "generic, Python QP": python})
 
     print(f"\nBatch: {N_BATCH} perturbed plants (±20 %), PI, 300 s sequence, df and ace kept")
-    pi = build_controller(system, specs["pi"])
+    pi = build_controller(system, exp, "pi")
     plants = lfc.perturbed_systems(system, N_BATCH, 0.2, seed=0)
     start = time.perf_counter()
     batch = lfc.simulate_batch(plants, pi, dist, t_end, dt, signals=("df", "ace"),

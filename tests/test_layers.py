@@ -119,6 +119,6 @@ def test_the_checker_is_not_vacuous():
     """The reader finds relative imports in the real files, and the search finds a cycle."""
     assert "lfc.model.system" in GRAPH["lfc.sim.plant"]
     assert "lfc.sim.plant" in GRAPH["lfc.control.base"]
-    assert any(i.startswith("lfc.analysis") for i in GRAPH["lfc.study.cases"])
+    assert any(i.startswith("lfc.analysis") for i in GRAPH["lfc.study.runs"])
     assert _find_cycle({"a.x": {"b.y"}, "b.y": {"c.z"}, "c.z": {"a.x"}}) == ["a.x", "b.y", "c.z", "a.x"]
     assert _find_cycle({"a.x": {"b.y"}, "b.y": set()}) is None
