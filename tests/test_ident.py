@@ -407,25 +407,51 @@ def test_least_squares_prediction_row_k_predicts_sample_k_plus_1():
     np.testing.assert_allclose(model.simulate(u, y[0]), y, atol=1e-10)
 
 
-@pytest.mark.parametrize("make", ALL, ids=IDS)
-def test_zero_excitation_freezes_update(make):
+# The outlier gate is off here: these tests are about excitation only.
+POOR = [
+    lambda: LeastSquares(window=50),
+    lambda: RecursiveLeastSquares(forgetting=0.9, outlier_threshold=np.inf),
+    lambda: KalmanIdentifier(forgetting=0.9, outlier_threshold=np.inf),
+    lambda: PredictionErrorSS(window=50),
+    lambda: ExtremeLearningMachine(n_hidden=30, forgetting=0.9, outlier_threshold=np.inf),
+]
+
+
+@pytest.mark.parametrize("make", POOR, ids=IDS)
+def test_update_freezes_when_the_data_the_fit_uses_are_poor(make):
     u, y = arx_data(n=300, seed=18)
     model = make().fit(u, y)
-    A, B = model.A_.copy(), model.B_.copy()
-    model.update(np.zeros((10, 3)), np.zeros((10, 3)))
-    assert model.frozen_ and model.n_frozen_ == 1 and model.n_updates_ == 0
-    assert np.array_equal(model.A_, A) and np.array_equal(model.B_, B)
-    assert np.isinf(model.excitation_)
-    assert np.all(np.isfinite(model.predict(u, y)))
-    # constant (non-zero) data carry no information either
+    # A short unexciting chunk does not make the data the estimate rests on poor.
     model.update(np.ones((10, 3)), 0.5 * np.ones((10, 3)))
-    assert model.frozen_ and model.n_frozen_ == 2
-    assert np.array_equal(model.A_, A)
-    # informative data resume adaptation
-    u2, y2 = arx_data(n=40, seed=19)
-    model.update(u2[20:30], y2[20:30])
+    assert not model.frozen_ and model.freeze_reason_ is None
+    assert model.excitation_ < 1e4
+    # Constant data until the window (or the forgetting memory) holds nothing else.
+    A, B = model.A_.copy(), model.B_.copy()
+    n_frozen = 0
+    for _ in range(50):
+        model.update(np.ones((10, 3)), 0.5 * np.ones((10, 3)))
+        if model.frozen_:
+            n_frozen += 1
+            assert model.freeze_reason_.startswith("poor excitation: condition number")
+            assert "exceeds max_condition=1e8" in model.freeze_reason_
+            assert model.excitation_ > 1e8
+            break
+        A, B = model.A_.copy(), model.B_.copy()
+    assert n_frozen == 1 and model.n_frozen_ == 1
+    assert np.array_equal(model.A_, A) and np.array_equal(model.B_, B)
+    assert np.all(np.isfinite(model.predict(u, y)))
+
+
+@pytest.mark.parametrize("make", POOR, ids=IDS)
+def test_excitation_is_judged_on_the_window_not_the_newest_chunk(make):
+    # Ten rows of smooth data are nearly collinear; the window they join is not.
+    u, y = arx_data(n=300, seed=18)
+    model = make().fit(u, y)
+    t = np.arange(10)[:, None] * 0.01
+    smooth_u, smooth_y = 1.0 + t * np.ones((1, 3)), 0.5 + 0.5 * t * np.ones((1, 3))
+    assert equilibrated_condition(np.hstack([smooth_y, smooth_u])) > 1e8
+    model.update(smooth_u, smooth_y)
     assert not model.frozen_ and model.n_updates_ == 1
-    assert np.all(np.isfinite(model.A_))
 
 
 @pytest.mark.parametrize("make", ALL, ids=IDS)

@@ -4,8 +4,9 @@ The adaptive IMC-MPC of Sec. 4.3-4.5 re-identifies its internal model ``G`` (Fig
 eqs. 4.29-4.31) every second of simulated time from the measured input/output data. Every
 identifier in :mod:`lfc.ident` follows one scikit-learn style interface, :class:`Identifier`:
 
-- ``__init__(*, ...)`` only stores keyword parameters; they are validated in :meth:`fit`
-  and :meth:`update`;
+- ``__init__(*, ...)`` stores keyword parameters and validates them (a misconfigured
+  identifier raises at construction; :meth:`fit` and :meth:`update` validate again, since
+  attributes may be set afterwards);
 - :meth:`fit` identifies from a batch, :meth:`update` continues online with new samples;
 - :meth:`predict` (one step ahead), :meth:`simulate` (free run), :meth:`to_state_space`
   (discrete ``control.StateSpace`` for the MPC), :meth:`fit_percent` (MATLAB ``compare``).
@@ -17,15 +18,24 @@ deviations ΔP_i, one column per area (eq. 4.33).
 
 Excitation monitoring
 ---------------------
-Every identifier measures how informative its data are by the condition number of the
-column-equilibrated regressor matrix (each column scaled to unit norm, so the measure does
-not depend on the units of Δf and ΔP; an all-zero column gives ``inf``). ``fit`` raises a
-``ValueError`` before estimating when it exceeds ``max_condition``; ``update`` instead
-*freezes*: it keeps the previous model, sets ``frozen_ = True`` and increments
-``n_frozen_``. The data checked by ``update`` are the regression rows of the most recent
-``max(n_new, n_regressors)`` samples, i.e. the new chunk (topped up with the previous rows
-when the chunk is shorter than the number of regressors), so a zero or constant chunk never
-changes the model.
+Every identifier measures how informative the data its estimate actually rests on are, by
+the condition number of the column-equilibrated regressor matrix (each column scaled to
+unit norm, so the measure does not depend on the units or the amplitude of Δf and ΔP; an
+all-zero column gives ``inf``):
+
+- the batch identifiers (least squares, PEM) judge the rows of their whole (sliding)
+  window, i.e. the data the refit uses;
+- the recursive ones (RLS, Kalman, OS-ELM) judge their forgetting-weighted information
+  matrix Σ λ^(n-k) φ_k φ_k^T (:func:`gram_condition`), i.e. the data the current estimate
+  remembers.
+
+Judging only the newest chunk (10 rows of a 0.1-s, 1-s update) says nothing about the fit:
+ten rows of smooth closed-loop data are always nearly collinear (condition 1e10-1e16) while
+the 30-s window the fit uses stays near 1e2. ``fit`` raises :class:`PoorExcitation` (a
+``ValueError``) before estimating when the measure exceeds ``max_condition``; ``update``
+instead *freezes*: it keeps the previous model, sets ``frozen_ = True``, records why in
+``freeze_reason_`` and increments ``n_frozen_``. Parameters are validated when the
+identifier is constructed, so a misconfigured identifier never reaches an online loop.
 """
 
 from __future__ import annotations
@@ -36,11 +46,20 @@ import numbers
 import control
 import numpy as np
 
-__all__ = ["Identifier", "NotFittedError", "equilibrated_condition", "nrmse_fit_percent"]
+__all__ = ["Identifier", "NotFittedError", "PoorExcitation", "equilibrated_condition",
+           "gram_condition", "nrmse_fit_percent"]
 
 
 class NotFittedError(ValueError, AttributeError):
     """Raised when a method needing a fitted model is called before :meth:`Identifier.fit`."""
+
+
+class PoorExcitation(ValueError):
+    """The data are too poor to identify from (excitation measure above ``max_condition``).
+
+    The only error an online user (the adaptive IMC) may treat as "freeze this update";
+    every other ``ValueError`` is a bug or a misconfiguration and must propagate.
+    """
 
 
 def equilibrated_condition(phi):
@@ -65,14 +84,45 @@ def equilibrated_condition(phi):
     n_rows, n_cols = phi.shape
     if n_rows < n_cols:
         return np.inf
-    norms = np.linalg.norm(phi, axis=0)
-    # A column below 1e-300 relative to the largest is numerically zero: no information.
-    if not np.all(norms > 1e-300 * max(norms.max(), 1e-300)) or norms.max() == 0.0:
+    # Scale by the largest entry of each column first: the norm of a column of 1e200 values
+    # would overflow (and of 1e-200 values underflow) although the data are fine.
+    peak = np.max(np.abs(phi), axis=0)
+    if not np.all(peak > 0.0):
         return np.inf
+    phi = phi / peak
+    norms = np.linalg.norm(phi, axis=0)
     s = np.linalg.svd(phi / norms, compute_uv=False)
     if s[-1] <= 0.0:
         return np.inf
     return float(s[0] / s[-1])
+
+
+def gram_condition(gram):
+    """Condition number of the regressor whose Gram (information) matrix is ``gram``.
+
+    For R = Φ^T Φ (or a forgetting-weighted Σ λ^(n-k) φ_k φ_k^T), sqrt(cond(D^-1/2 R D^-1/2))
+    with D = diag(R) is the condition number of the column-equilibrated Φ, the same measure
+    as :func:`equilibrated_condition` for the recursive identifiers.
+
+    Parameters
+    ----------
+    gram : ndarray (n_regressors, n_regressors)
+        Symmetric positive semi-definite information matrix.
+
+    Returns
+    -------
+    float
+        In ``[1, inf]``; ``inf`` when a diagonal entry is zero or R is singular.
+    """
+    gram = np.asarray(gram, dtype=float)
+    d = np.diag(gram)
+    if not np.all(d > 0.0) or not np.all(np.isfinite(gram)):
+        return np.inf
+    scale = 1.0 / np.sqrt(d)
+    w = np.linalg.eigvalsh(gram * np.outer(scale, scale))
+    if w[0] <= 0.0:
+        return np.inf
+    return float(np.sqrt(w[-1] / w[0]))
 
 
 def nrmse_fit_percent(y, y_hat):
@@ -183,7 +233,11 @@ class Identifier:
         Last excitation measure: condition number of the equilibrated regressor
         (:func:`equilibrated_condition`) of the data of the last ``fit``/``update``.
     frozen_ : bool
-        Whether the last :meth:`update` kept the previous model for lack of excitation.
+        Whether the last :meth:`update` kept the previous model.
+    freeze_reason_ : str or None
+        Why the last :meth:`update` froze (``None`` when it adapted), e.g. ``"poor
+        excitation: condition number 3e9 of the 300 rows the fit uses exceeds
+        max_condition=1e8"``.
     n_updates_, n_frozen_ : int
         Number of :meth:`update` calls since :meth:`fit` that adapted / froze the model.
     loss_ : float
@@ -251,33 +305,95 @@ class Identifier:
                            allow_inf=True)
 
     def _raise_poor(self, cond):
-        raise ValueError(
+        raise PoorExcitation(
             f"data too poor to identify from: regressor condition number {_fmt(cond)} "
             f"exceeds max_condition={_fmt(self.max_condition)}"
         )
+
+    def _poor_reason(self, cond, what):
+        return (f"poor excitation: condition number {_fmt(cond)} of {what} exceeds "
+                f"max_condition={_fmt(self.max_condition)}")
 
     def _reset_counters(self):
         self.n_updates_ = 0
         self.n_frozen_ = 0
         self.frozen_ = False
+        self.freeze_reason_ = None
 
-    def _freeze(self, cond):
-        """Keep the previous model and record that the update was refused."""
+    def _freeze(self, cond, reason):
+        """Keep the previous model and record that (and why) the update was refused."""
         self.excitation_ = float(cond)
         self.frozen_ = True
+        self.freeze_reason_ = str(reason)
         self.n_frozen_ += 1
         return self
 
     def _adapted(self, cond):
         self.excitation_ = float(cond)
         self.frozen_ = False
+        self.freeze_reason_ = None
         self.n_updates_ += 1
         return self
 
-    def _chunk_excitation(self, phi_history, n_new):
-        """Excitation of the new data: the last max(n_new, n_regressors) regression rows."""
-        n_rows = max(n_new, phi_history.shape[1])
-        return equilibrated_condition(phi_history[-n_rows:])
+    def _check_outlier_threshold(self):
+        return _check_real(self._name(), "outlier_threshold", self.outlier_threshold, 1.0,
+                           allow_inf=True)
+
+    def _start_residual_scale(self, errors):
+        """Residual RMS per output of the first fit (errors in data-scaled units)."""
+        rms = np.sqrt(np.mean(errors ** 2, axis=0))
+        self._residual_rms = np.maximum(rms, 1e-12 * max(float(rms.max()), 1e-300))
+
+    def _outlier_reason(self, errors, forgetting):
+        """Gate an update on its a-priori one-step errors (data-scaled units).
+
+        The chunk is an outlier when the RMS a-priori error of some output exceeds
+        ``outlier_threshold`` times the running residual RMS of that output. The running
+        RMS is forgetting-averaged with every chunk, accepted or not, so a lasting change of
+        the plant raises it and is accepted after a few updates while a short burst is not.
+        Returns the reason (a string) or ``None``.
+        """
+        rms = np.sqrt(np.mean(errors ** 2, axis=0))
+        ratio = float(np.max(rms / self._residual_rms))
+        w = float(forgetting) ** errors.shape[0]
+        self._residual_rms = np.sqrt(w * self._residual_rms ** 2 + (1 - w) * rms ** 2)
+        if ratio > float(self.outlier_threshold):
+            return (f"outlier: a-priori prediction error {_fmt(ratio)} times the residual "
+                    f"RMS exceeds outlier_threshold={_fmt(self.outlier_threshold)}")
+        return None
+
+    def min_samples(self, n_inputs, n_outputs):
+        """Fewest samples :meth:`fit` accepts for data of these dimensions.
+
+        One more than the number of regressors of the model (``n_outputs + n_inputs`` for
+        the first-order model (4.33)); a window or a warm-up shorter than this can never
+        be identified from.
+
+        Parameters
+        ----------
+        n_inputs, n_outputs : int
+
+        Returns
+        -------
+        int
+        """
+        return self._min_steps(int(n_inputs), int(n_outputs))
+
+    def check_dimensions(self, n_inputs, n_outputs):
+        """Refuse a configuration that cannot identify data of these dimensions.
+
+        Raises ``ValueError`` naming the parameter when the identifier's ``window`` (if
+        it has one) holds fewer samples than :meth:`min_samples`. Called by the adaptive
+        IMC at construction, before any simulation.
+        """
+        window = getattr(self, "window", None)
+        need = self.min_samples(n_inputs, n_outputs)
+        if window is not None and window < need:
+            raise ValueError(
+                f"The 'window' parameter of {self._name()} must be at least {need} samples "
+                f"(one more than the regressors of {n_inputs} inputs and {n_outputs} outputs)."
+                f" Got {window!r} instead."
+            )
 
     # ------------------------------------------------------------------ public API
     def fit(self, u, y):

@@ -20,12 +20,19 @@ import numpy as np
 from scipy.linalg import cho_factor, cho_solve
 from scipy.special import expit
 
-from .base import Identifier, _arx_regressor, _check_int, _check_real, equilibrated_condition
-from .least_squares import _cap_covariance
+from .base import (Identifier, _arx_regressor, _check_int, _check_real, equilibrated_condition,
+                   gram_condition)
+from .least_squares import _cap_covariance, _column_scale
 
 __all__ = ["ExtremeLearningMachine"]
 
 _ACTIVATIONS = ("tanh", "sigmoid")
+
+
+def _scaled_mse(residual, scale):
+    """Mean squared residual, inf (not an overflow warning) when it exceeds the float range."""
+    with np.errstate(over="ignore"):
+        return float(np.mean((residual / scale) ** 2 * scale ** 2))
 
 
 class ExtremeLearningMachine(Identifier):
@@ -67,8 +74,11 @@ class ExtremeLearningMachine(Identifier):
     seed : int, default 0
         Seed of the random input weights and biases (``np.random.default_rng(seed)``).
     max_condition : float, default 1e8
-        Excitation threshold on the equilibrated regressor [y[k], u[k]], see
+        Excitation threshold on the forgetting-weighted information of [y[k], u[k]], see
         :class:`~lfc.ident.base.Identifier`.
+    outlier_threshold : float >= 1, default 10.0
+        Outlier gate on the a-priori errors, as :class:`~lfc.ident.RecursiveLeastSquares`
+        (a ×100 burst otherwise drives the network far from the plant).
 
     Attributes
     ----------
@@ -91,7 +101,7 @@ class ExtremeLearningMachine(Identifier):
 
     def __init__(self, *, n_hidden=100, activation="tanh", weight_scale=None,
                  regularisation=1e-6, forgetting=0.99, max_covariance=1e8, seed=0,
-                 max_condition=1e8):
+                 max_condition=1e8, outlier_threshold=10.0):
         self.n_hidden = n_hidden
         self.activation = activation
         self.weight_scale = weight_scale
@@ -100,6 +110,8 @@ class ExtremeLearningMachine(Identifier):
         self.max_covariance = max_covariance
         self.seed = seed
         self.max_condition = max_condition
+        self.outlier_threshold = outlier_threshold
+        self._validate_params()
 
     def _validate_params(self):
         owner = self._name()
@@ -117,6 +129,7 @@ class ExtremeLearningMachine(Identifier):
             _check_real(owner, "weight_scale", self.weight_scale, 0.0, low_open=True)
         _check_int(owner, "seed", self.seed, 0)
         self._check_max_condition()
+        self._check_outlier_threshold()
 
     # ------------------------------------------------------------------ network
     def _g(self, z):
@@ -145,8 +158,9 @@ class ExtremeLearningMachine(Identifier):
         s = 1.0 / np.sqrt(n_in) if self.weight_scale is None else float(self.weight_scale)
         self.input_weights_ = rng.uniform(-s, s, size=(n_in, self.n_hidden))
         self.biases_ = rng.uniform(-1.0, 1.0, size=self.n_hidden)
-        self.input_offset_ = x.mean(axis=0)
-        scale = x.std(axis=0)
+        peak = _column_scale(x)  # divide first: the moments of 1e200 data overflow
+        self.input_offset_ = (x / peak).mean(axis=0) * peak
+        scale = (x / peak).std(axis=0) * peak
         self.input_scale_ = np.where(scale > 0.0, scale, 1.0)  # a constant input stays put
         H = self._hidden(x)
         c = float(self.regularisation)
@@ -155,10 +169,13 @@ class ExtremeLearningMachine(Identifier):
         self.beta_ = cho_solve(factor, H.T @ target)  # β' = (H'H + cI)^{-1} H'T, eq. (4.41)
         self.P_ = cho_solve(factor, np.eye(self.n_hidden))
         self.P_ = _cap_covariance(self.P_, float(self.max_covariance))
-        self.loss_ = float(np.mean((target - H @ self.beta_) ** 2))
+        self._y_peak = _column_scale(target)
+        self._start_residual_scale((target - H @ self.beta_) / self._y_peak)
+        self.loss_ = _scaled_mse(target - H @ self.beta_, self._y_peak)
         self.excitation_ = cond
         self._last_u, self._last_y = u[-1].copy(), y[-1].copy()
-        self._x_tail = x[-n_in:].copy()
+        self._x_peak = peak
+        self._information = self._weighted_information(x / self._x_peak, np.zeros((n_in, n_in)))
         self._set_linear()
 
     def _update(self, u_new, y_new):
@@ -166,13 +183,17 @@ class ExtremeLearningMachine(Identifier):
         y_all = np.vstack([self._last_y, y_new])
         self._last_u, self._last_y = u_new[-1].copy(), y_new[-1].copy()
         x, target = _arx_regressor(u_all, y_all)
-        hist = np.vstack([self._x_tail, x])
-        self._x_tail = hist[-x.shape[1]:].copy()
-        cond = self._chunk_excitation(hist, x.shape[0])
+        # The data the estimate remembers: forgetting-weighted information of [y[k], u[k]].
+        information = self._weighted_information(x / self._x_peak, self._information)
+        cond = gram_condition(information)
         if cond > self.max_condition:
-            return self._freeze(cond)
+            return self._freeze(cond, self._poor_reason(
+                cond, "the forgetting-weighted information matrix"))
         lam = float(self.forgetting)
         H = self._hidden(x)
+        outlier = self._outlier_reason((target - H @ self.beta_) / self._y_peak, lam)
+        if outlier is not None:
+            return self._freeze(cond, outlier)
         P = self.P_
         PHt = P @ H.T
         S = lam * np.eye(H.shape[0]) + H @ PHt
@@ -181,11 +202,19 @@ class ExtremeLearningMachine(Identifier):
         P_new = _cap_covariance(P_new, float(self.max_covariance))
         beta = self.beta_ + P_new @ H.T @ (target - H @ self.beta_)  # OS-ELM step
         if not (np.all(np.isfinite(beta)) and np.all(np.isfinite(P_new))):
-            return self._freeze(np.inf)  # numerical trouble: keep the previous network
+            # numerical trouble: keep the previous network
+            return self._freeze(np.inf, "numerical failure: non-finite OS-ELM estimate")
         self.P_, self.beta_ = P_new, beta
-        self.loss_ = float(np.mean((target - H @ beta) ** 2))
+        self._information = information
+        self.loss_ = _scaled_mse(target - H @ beta, self._y_peak)
         self._set_linear()
         return self._adapted(cond)
+
+    def _weighted_information(self, x_scaled, previous):
+        lam = float(self.forgetting)
+        n = x_scaled.shape[0]
+        weights = lam ** np.arange(n - 1, -1, -1)
+        return lam ** n * previous + (x_scaled.T * weights) @ x_scaled
 
     # ------------------------------------------------------------------ linearisation
     def linearise(self, y0, u0):

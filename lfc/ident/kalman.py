@@ -26,7 +26,7 @@ import numpy as np
 from filterpy.kalman import KalmanFilter
 
 from .base import _check_real
-from .least_squares import _cap_covariance, _RecursiveARX, _set_arx_matrices
+from .least_squares import _cap_covariance, _RecursiveARX
 
 __all__ = ["KalmanIdentifier"]
 
@@ -54,6 +54,8 @@ class KalmanIdentifier(_RecursiveARX):
         Cap on the eigenvalues of P after each update (anti-windup).
     max_condition : float, default 1e8
         Excitation threshold, see :class:`~lfc.ident.base.Identifier`.
+    outlier_threshold : float >= 1, default 10.0
+        Outlier gate, as :class:`~lfc.ident.RecursiveLeastSquares`.
 
     Attributes
     ----------
@@ -65,13 +67,15 @@ class KalmanIdentifier(_RecursiveARX):
     """
 
     def __init__(self, *, forgetting=0.99, process_noise=0.0, measurement_variance=1.0,
-                 p0=1e6, max_covariance=1e8, max_condition=1e8):
+                 p0=1e6, max_covariance=1e8, max_condition=1e8, outlier_threshold=10.0):
         self.forgetting = forgetting
         self.process_noise = process_noise
         self.measurement_variance = measurement_variance
         self.p0 = p0
         self.max_covariance = max_covariance
         self.max_condition = max_condition
+        self.outlier_threshold = outlier_threshold
+        self._validate_params()
 
     def _validate_params(self):
         super()._validate_params()
@@ -91,8 +95,7 @@ class KalmanIdentifier(_RecursiveARX):
         kf.alpha = 1.0 / np.sqrt(float(self.forgetting))  # P⁻ = P/λ: forgetting λ
         self.filter_ = kf
         self.P_ = kf.P
-        self._phi_tail = None
-        _set_arx_matrices(self, np.zeros((ny + nu, ny)))
+        self._set_scaled(np.zeros((ny + nu, ny)))
 
     def _process(self, phi, target):
         kf = self.filter_
@@ -107,7 +110,7 @@ class KalmanIdentifier(_RecursiveARX):
         self.P_ = kf.P
         # θ = rows of [A B] stacked, so the (ny, n_reg) reshape is [A B] and its
         # transpose is Θ of eq. (4.37).
-        _set_arx_matrices(self, kf.x.reshape(ny, -1).T.copy())
+        self._set_scaled(kf.x.reshape(ny, -1).T.copy())
 
     def _save_state(self):
         return self.filter_.x.copy(), self.filter_.P.copy()
@@ -116,4 +119,4 @@ class KalmanIdentifier(_RecursiveARX):
         x, P = saved
         self.filter_.x, self.filter_.P = x, P
         self.P_ = P
-        _set_arx_matrices(self, x.reshape(self.n_outputs_, -1).T.copy())
+        self._set_scaled(x.reshape(self.n_outputs_, -1).T.copy())

@@ -15,7 +15,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from .base import Identifier, _arx_regressor, _check_int, _check_real, equilibrated_condition
+from .base import (Identifier, _arx_regressor, _check_int, _check_real, equilibrated_condition,
+                   gram_condition)
 
 __all__ = ["LeastSquares", "RecursiveLeastSquares"]
 
@@ -31,8 +32,10 @@ def _set_arx_matrices(est, theta):
 
 
 def _mse(phi, target, theta):
-    """Mean squared one-step prediction error (eq. 4.38 / number of terms)."""
-    return float(np.mean((target - phi @ theta) ** 2))
+    """Mean squared one-step prediction error (eq. 4.38 / number of terms); inf, without an
+    overflow warning, for data whose squares exceed the float range (data of 1e200)."""
+    with np.errstate(over="ignore"):
+        return float(np.mean((target - phi @ theta) ** 2))
 
 
 class LeastSquares(Identifier):
@@ -73,6 +76,7 @@ class LeastSquares(Identifier):
         self.regularisation = regularisation
         self.window = window
         self.max_condition = max_condition
+        self._validate_params()
 
     def _validate_params(self):
         _check_real(self._name(), "regularisation", self.regularisation, 0.0)
@@ -99,18 +103,17 @@ class LeastSquares(Identifier):
         self._u_buf, self._y_buf = self._trim(u, y)
 
     def _update(self, u_new, y_new):
-        n_new = u_new.shape[0]
         # Keep the window even when frozen: it always holds the latest data.
         self._u_buf, self._y_buf = self._trim(
             np.vstack([self._u_buf, u_new]), np.vstack([self._y_buf, y_new])
         )
         phi, target = _arx_regressor(self._u_buf, self._y_buf)
-        cond = max(self._chunk_excitation(phi, n_new), equilibrated_condition(phi))
+        cond = equilibrated_condition(phi)  # the rows the refit uses: the whole window
         if cond > self.max_condition:
-            return self._freeze(cond)
+            return self._freeze(cond, self._poor_reason(cond, f"the {len(phi)} rows the fit uses"))
         theta = self._solve(phi, target)
         if not np.all(np.isfinite(theta)):  # pragma: no cover - lstsq of finite data
-            return self._freeze(np.inf)
+            return self._freeze(np.inf, "numerical failure: non-finite least-squares solution")
         _set_arx_matrices(self, theta)
         self.loss_ = _mse(phi, target, theta)
         return self._adapted(cond)
@@ -129,8 +132,26 @@ def _cap_covariance(P, max_covariance):
     return P
 
 
+def _column_scale(a):
+    """Largest |entry| of every column, 1 where a column is zero: the data's own units."""
+    peak = np.max(np.abs(a), axis=0)
+    return np.where(peak > 0.0, peak, 1.0)
+
+
 class _RecursiveARX(Identifier):
-    """Shared machinery of the recursive identifiers of the first-order model (4.33)."""
+    """Shared machinery of the recursive identifiers of the first-order model (4.33).
+
+    Scaled to the data: the recursion runs on φ̃ = φ / s_φ and ỹ = y / s_y, with s the
+    largest |value| of each regressor and output column in the first data seen (fit, or
+    the first update of an unfitted identifier). The prior P0 = p0 I, the covariance cap and
+    the excitation measure then refer to data of unit amplitude, so the estimate of data
+    ×1e-4 or ×1e4 is the same model after rescaling (without it p0 = 1e6 is a weak prior for
+    unit data but a strong one for data of 1e-4). ``theta_`` is in the data's units;
+    ``P_`` is the covariance of the scaled parameters diag(s_φ) Θ diag(1/s_y).
+
+    Excitation: the forgetting-weighted information matrix of the scaled regressors,
+    R = Σ λ^(n-k) φ̃_k φ̃_k^T, is judged by :func:`~lfc.ident.base.gram_condition`.
+    """
 
     def _validate_params(self):
         owner = self._name()
@@ -144,6 +165,17 @@ class _RecursiveARX(Identifier):
                 f"{cap:g}. Got {p0!r} instead."
             )
         self._check_max_condition()
+        self._check_outlier_threshold()
+
+    def _set_scales(self, u, y):
+        self._phi_scale = np.concatenate([_column_scale(y), _column_scale(u)])
+        self._y_scale = _column_scale(y)
+        self._information = np.zeros((len(self._phi_scale), len(self._phi_scale)))
+
+    def _set_scaled(self, theta_scaled):
+        """Store the scaled parameters and the model in the data's units."""
+        self._theta_scaled = theta_scaled
+        _set_arx_matrices(self, theta_scaled / self._phi_scale[:, None] * self._y_scale)
 
     def _update_unfitted(self, u_new, y_new):
         # A recursive identifier starts from its prior (Θ = 0, P = p0 I); the first sample
@@ -152,45 +184,61 @@ class _RecursiveARX(Identifier):
         u_new, y_new = self._check_data(u_new, y_new, min_steps=2)
         self.n_inputs_, self.n_outputs_ = u_new.shape[1], y_new.shape[1]
         self._reset_counters()
+        self._set_scales(u_new, y_new)
         self._init_prior()
         self.loss_ = 0.0
         self.excitation_ = np.inf
         self._last_u, self._last_y = u_new[0].copy(), y_new[0].copy()
-        self._update(u_new[1:], y_new[1:])
+        self._update(u_new[1:], y_new[1:], judge=False)
+        phi, target = _arx_regressor(u_new, y_new)
+        self._start_residual_scale(target / self._y_scale
+                                   - phi / self._phi_scale @ self._theta_scaled)
         return self
+
+    def _weighted_information(self, phi_scaled):
+        lam = float(self.forgetting)
+        n = phi_scaled.shape[0]
+        weights = lam ** np.arange(n - 1, -1, -1)
+        return lam ** n * self._information + (phi_scaled.T * weights) @ phi_scaled
 
     def _fit(self, u, y):
         phi, target = _arx_regressor(u, y)
         cond = equilibrated_condition(phi)
         if cond > self.max_condition:
             self._raise_poor(cond)
+        self._set_scales(u, y)
         self._init_prior()
-        self._process(phi, target)
+        phi_s, target_s = phi / self._phi_scale, target / self._y_scale
+        self._process(phi_s, target_s)
+        self._information = self._weighted_information(phi_s)
+        self._start_residual_scale(target_s - phi_s @ self._theta_scaled)
         self.loss_ = _mse(phi, target, self.theta_)
         self.excitation_ = cond
         self._last_u, self._last_y = u[-1].copy(), y[-1].copy()
-        self._phi_tail = phi[-phi.shape[1]:].copy()
 
-    def _update(self, u_new, y_new):
+    def _update(self, u_new, y_new, judge=True):
         # Regression rows continue from the last stored sample.
         u_all = np.vstack([self._last_u, u_new])
         y_all = np.vstack([self._last_y, y_new])
         self._last_u, self._last_y = u_new[-1].copy(), y_new[-1].copy()
         phi, target = _arx_regressor(u_all, y_all)
-        if self._phi_tail is not None:
-            hist = np.vstack([self._phi_tail, phi])
-        else:
-            hist = phi
-        n_reg = phi.shape[1]
-        self._phi_tail = hist[-n_reg:].copy()
-        cond = self._chunk_excitation(hist, phi.shape[0])
-        if cond > self.max_condition:
-            return self._freeze(cond)
+        phi_s, target_s = phi / self._phi_scale, target / self._y_scale
+        information = self._weighted_information(phi_s)
+        cond = gram_condition(information)
+        if judge and cond > self.max_condition:
+            return self._freeze(cond, self._poor_reason(
+                cond, "the forgetting-weighted information matrix"))
+        if judge:
+            outlier = self._outlier_reason(target_s - phi_s @ self._theta_scaled,
+                                           self.forgetting)
+            if outlier is not None:
+                return self._freeze(cond, outlier)
         saved = self._save_state()
-        self._process(phi, target)
+        self._process(phi_s, target_s)
         if not (np.all(np.isfinite(self.theta_)) and np.all(np.isfinite(self.P_))):
             self._restore_state(saved)  # numerical divergence: keep the previous model
-            return self._freeze(np.inf)
+            return self._freeze(np.inf, "numerical failure: non-finite recursive estimate")
+        self._information = information
         self.loss_ = _mse(phi, target, self.theta_)
         return self._adapted(cond)
 
@@ -201,12 +249,12 @@ class _RecursiveARX(Identifier):
         raise NotImplementedError
 
     def _save_state(self):
-        return self.theta_.copy(), self.P_.copy()
+        return self._theta_scaled.copy(), self.P_.copy()
 
     def _restore_state(self, saved):
         theta, P = saved
         self.P_ = P
-        _set_arx_matrices(self, theta)
+        self._set_scaled(theta)
 
 
 class RecursiveLeastSquares(_RecursiveARX):
@@ -238,30 +286,38 @@ class RecursiveLeastSquares(_RecursiveARX):
         Cap on the eigenvalues of P (``inf``: no cap). Must be >= p0.
     max_condition : float, default 1e8
         Excitation threshold, see :class:`~lfc.ident.base.Identifier`.
+    outlier_threshold : float >= 1, default 10.0
+        An update whose RMS a-priori error exceeds this many running residual RMS (in some
+        output) is refused as an outlier burst (``inf``: never). 10: a chunk of Gaussian
+        residuals exceeds 10 σ with probability far below 1e-20; a lasting plant change
+        raises the running RMS and is accepted within a few updates.
 
     Attributes
     ----------
     A_, B_, C_, D_, theta_ : as :class:`LeastSquares`.
     P_ : ndarray (n_regressors, n_regressors)
-        Covariance (scaled inverse information matrix) of Θ.
+        Covariance (scaled inverse information matrix) of the data-scaled Θ (see
+        ``_RecursiveARX``: P0 = p0 I refers to data of unit amplitude).
     """
 
-    def __init__(self, *, forgetting=0.99, p0=1e6, max_covariance=1e8, max_condition=1e8):
+    def __init__(self, *, forgetting=0.99, p0=1e6, max_covariance=1e8, max_condition=1e8,
+                 outlier_threshold=10.0):
         self.forgetting = forgetting
         self.p0 = p0
         self.max_covariance = max_covariance
         self.max_condition = max_condition
+        self.outlier_threshold = outlier_threshold
+        self._validate_params()
 
     def _init_prior(self):
         n_reg = self.n_outputs_ + self.n_inputs_
-        self.P_ = float(self.p0) * np.eye(n_reg)  # P0 = p0 I
-        self._phi_tail = None
-        _set_arx_matrices(self, np.zeros((n_reg, self.n_outputs_)))
+        self.P_ = float(self.p0) * np.eye(n_reg)  # P0 = p0 I (scaled parameters)
+        self._set_scaled(np.zeros((n_reg, self.n_outputs_)))
 
     def _process(self, phi, target):
         lam = float(self.forgetting)
         cap = float(self.max_covariance)
-        theta = self.theta_.copy()
+        theta = self._theta_scaled.copy()
         P = self.P_
         for phi_k, y_k in zip(phi, target):
             e = y_k - phi_k @ theta  # a priori prediction error
@@ -270,4 +326,4 @@ class RecursiveLeastSquares(_RecursiveARX):
             theta += np.outer(K, e)  # Θ ← Θ + K e'
             P = _cap_covariance((P - np.outer(K, P_phi)) / lam, cap)  # P ← (P - K φ' P)/λ
         self.P_ = P
-        _set_arx_matrices(self, theta)
+        self._set_scaled(theta)

@@ -116,6 +116,7 @@ class PredictionErrorSS(Identifier):
         self.max_nfev_update = max_nfev_update
         self.window = window
         self.max_condition = max_condition
+        self._validate_params()
 
     # ------------------------------------------------------------------ parameters
     def _validate_params(self):
@@ -287,11 +288,11 @@ class PredictionErrorSS(Identifier):
         )
         u, y = self._u_buf, self._y_buf
         if u.shape[0] < self._min_steps(self.n_inputs_, self.n_outputs_):
-            return self._freeze(np.inf)
+            return self._freeze(np.inf, f"too few samples: {u.shape[0]} in the window")
         phi, _ = _arx_lag_regressor(u, y, self._m)
-        cond = max(self._chunk_excitation(phi, u_new.shape[0]), equilibrated_condition(phi))
+        cond = equilibrated_condition(phi)  # the rows the refit uses: the whole window
         if cond > self.max_condition:
-            return self._freeze(cond)
+            return self._freeze(cond, self._poor_reason(cond, f"the {len(phi)} rows the fit uses"))
         warm = self.theta_.copy()
         if self.estimate_initial_state:
             warm[-self.n_states_:] = self._default_x0(y[0])  # x̂[0] of the new window

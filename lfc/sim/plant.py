@@ -17,7 +17,8 @@ from .._validation import check_positive
 from ..model.discretise import zoh
 from ..model.system import PowerSystem
 
-__all__ = ["Measurement", "Plant", "LinearPlant", "SimulationDiverged", "RECORD_SIGNALS"]
+__all__ = ["Measurement", "Plant", "LinearPlant", "SimulationDiverged", "RECORD_SIGNALS",
+           "IntervalMean", "interval_mean"]
 
 
 class Measurement(NamedTuple):
@@ -38,6 +39,12 @@ class Measurement(NamedTuple):
     neighbour_df : ndarray (n_areas,)
         Tie-line coupling input Σ_j T_ij Δf_j [pu] seen by each area, the measured
         disturbance of the local model (3.14)-(3.17).
+    interval_mean : IntervalMean or None, default None
+        The anti-aliased companion: the mean of the recorded signals over the controller
+        sample that has just ended, [t − Ts, t] (``None`` at t = 0 and when the simulator
+        does not provide it). A sampled signal aliases what moves inside the interval (ΔP
+        moves by up to 0.1 pu within a 0.1-s sample after a step); the mean is what the held
+        input of a zero-order-hold model stands for.
     """
 
     df: np.ndarray
@@ -46,6 +53,7 @@ class Measurement(NamedTuple):
     dPm: np.ndarray
     dPg: np.ndarray
     neighbour_df: np.ndarray
+    interval_mean: "IntervalMean | None" = None
 
     def local_state(self, area: int) -> np.ndarray:
         """State of area ``area`` in the order of (3.14): [ΔPg, ΔPm, Δf, ΔPtie]."""
@@ -56,6 +64,44 @@ class Measurement(NamedTuple):
     def local_states(self) -> np.ndarray:
         """States of all areas, shape (n_areas, 4), each row ordered as (3.14)."""
         return np.column_stack([self.dPg, self.dPm, self.df, self.dPtie])
+
+
+class IntervalMean(NamedTuple):
+    """Means over the controller sample [t − Ts, t] of the signals of a :class:`Measurement`.
+
+    The same fields and units as :class:`Measurement` except ``neighbour_df``, which a plant
+    does not record (:data:`RECORD_SIGNALS` and the ACE (3.11)); each is computed by
+    :func:`interval_mean` from the plant steps of the interval.
+    """
+
+    df: np.ndarray
+    dPtie: np.ndarray
+    ace: np.ndarray
+    dPm: np.ndarray
+    dPg: np.ndarray
+
+
+def interval_mean(samples: np.ndarray) -> np.ndarray:
+    """Mean of a signal over an interval from its samples at the interval's plant steps.
+
+    Trapezoidal rule on the equally spaced samples ``samples[0]`` (start of the interval)
+    to ``samples[-1]`` (its end): (1/T) ∫ x dt with error O(dt²) for a smooth signal.
+
+    Parameters
+    ----------
+    samples : ndarray (n_points, ...)
+        At least two samples, the first at the start and the last at the end.
+
+    Returns
+    -------
+    ndarray (...)
+    """
+    samples = np.asarray(samples, dtype=float)
+    if samples.shape[0] < 2:
+        raise ValueError("The 'samples' parameter of interval_mean must hold at least 2 "
+                         f"samples (start and end). Got {samples.shape[0]} instead.")
+    n = samples.shape[0] - 1
+    return (samples[1:-1].sum(axis=0) + 0.5 * (samples[0] + samples[-1])) / n
 
 
 class SimulationDiverged(FloatingPointError):

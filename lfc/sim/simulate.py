@@ -14,7 +14,8 @@ import numpy as np
 
 from .._validation import check_positive
 from .disturbance import Disturbance, Zero
-from .plant import RECORD_SIGNALS, LinearPlant, Plant, SimulationDiverged
+from .plant import (RECORD_SIGNALS, IntervalMean, LinearPlant, Plant, SimulationDiverged,
+                    interval_mean)
 from .signals import SIGNALS
 from .trace import Trace
 
@@ -125,7 +126,16 @@ def simulate(system, controller=None,
     for k0 in range(0, n_steps, stride):
         k1 = min(k0 + stride, n_steps)
         if controller is not None:
-            u = plant.limit_control(controller.step(t[k0], plant.measure()))
+            measurement = plant.measure()
+            # --- interval-mean hook (lfc.sim.plant.IntervalMean), owned by lfc.ident/IMC ---
+            if k0 > 0:
+                means = interval_mean(record[k0 - stride:k0 + 1])   # (4, n_areas)
+                dpg, dpm, df_mean, dptie = means
+                measurement = measurement._replace(interval_mean=IntervalMean(
+                    df=df_mean, dPtie=dptie, ace=plant.area_control_error(df_mean, dptie),
+                    dPm=dpm, dPg=dpg))
+            # --- end of the interval-mean hook ---
+            u = plant.limit_control(controller.step(t[k0], measurement))
             controller.applied(u)
         u_applied[k0:k1] = u
         k_end = min(k1, n_steps - 1)
