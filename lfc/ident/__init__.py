@@ -6,11 +6,15 @@ One module per identifier, all sharing :class:`~lfc.ident.base.Identifier`:
 - :class:`KalmanIdentifier`: the same model, parameters tracked by a Kalman filter (filterpy);
 - :class:`PredictionErrorSS`: innovations-form state-space model by prediction-error
   minimisation (4.38), the counterpart of MATLAB ``ssest``;
-- :class:`ExtremeLearningMachine`: single-hidden-layer network (4.39)-(4.42), OS-ELM update.
+- :class:`ExtremeLearningMachine`: single-hidden-layer network (4.39)-(4.42), OS-ELM update;
+- :class:`GreyBoxAreaModel`: the interconnected areas (3.10)-(3.17) from ΔPc to Δf in their
+  physical parameters (2H, D, R, Tg, Tt), output error with variable projection.
 """
 
-from .base import Identifier, NotFittedError, equilibrated_condition, nrmse_fit_percent
+from .base import (Identifier, NotFittedError, PoorExcitation, equilibrated_condition,
+                   gram_condition, nrmse_fit_percent)
 from .elm import ExtremeLearningMachine
+from .grey_box import AREA_PARAMETERS, GreyBoxAreaModel
 from .kalman import KalmanIdentifier
 from .least_squares import LeastSquares, RecursiveLeastSquares
 from .pem import PredictionErrorSS
@@ -23,6 +27,10 @@ __all__ = [
     "KalmanIdentifier",
     "PredictionErrorSS",
     "ExtremeLearningMachine",
+    "GreyBoxAreaModel",
+    "AREA_PARAMETERS",
+    "PoorExcitation",
+    "gram_condition",
     "equilibrated_condition",
     "nrmse_fit_percent",
 ]

@@ -1,0 +1,333 @@
+"""Grey-box identification of the interconnected areas in their physical parameters.
+
+The model is the N-area system of :mod:`lfc.model.system`, eqs. (3.10)-(3.17), from the
+supplementary control ΔPc (and an unmeasured constant load) to the frequency deviations Δf,
+discretised exactly (ZOH, eqs. 4.2-4.3) at the controller's sample time:
+
+    x[k+1] = Ad(θ) x[k] + Bc,d(θ) ΔPc[k] + Bl,d(θ) L w[k],    Δf[k] = C x[k],
+
+four states per area ``[ΔPg, ΔPm, Δf, ΔPtie]``. The free parameters θ are chosen per-area
+parameters (by default all five, 2H, D, R, Tg, Tt; the tie-line coefficients stay nominal),
+estimated as log(p / p_nominal) so that they stay positive and unit-free. ``w`` are the
+extra input columns beyond the N control inputs (the IMC's constant regressor): each gets
+an unknown per-area load L, so a constant unmeasured load step is part of the model.
+
+Estimation: output error, V(θ) = Σ_k ||Δf[k] − Δf̂[k | θ, x0, L]||² (eq. 4.38 with a
+free-run predictor), by Gauss-Newton / Levenberg-Marquardt
+(``scipy.optimize.least_squares``). The model output is linear in the initial state x0 and
+the loads L, so for every θ they are eliminated by linear least squares (variable
+projection, Golub and Pereyra 1973): only θ is iterated.
+
+Excitation (identifiability) is judged on the data the fit uses by the condition number of
+the column-equilibrated Jacobian ∂Δf̂/∂θ at the estimate, the sensitivity matrix whose rank
+decides whether the physical parameters are identifiable from these samples
+(:func:`~lfc.ident.base.equilibrated_condition`); ``parameter_std_`` are the asymptotic
+standard errors σ̂ sqrt(diag (J^T J)^-1).
+"""
+
+from __future__ import annotations
+
+import control
+import numpy as np
+from scipy.optimize import least_squares
+
+from ..model.discretise import zoh
+from ..model.system import PowerSystem
+from .base import Identifier, _check_int, _check_real, equilibrated_condition
+
+__all__ = ["GreyBoxAreaModel", "AREA_PARAMETERS"]
+
+#: Per-area physical parameters the grey-box model can identify (fields of lfc.model.Area).
+AREA_PARAMETERS = ("inertia_2h", "damping", "droop", "governor_time_constant",
+                   "turbine_time_constant")
+
+
+class GreyBoxAreaModel(Identifier):
+    """Interconnected-area model from ΔPc to Δf in the physical parameters (3.10)-(3.17).
+
+    See the module docstring for the model, the output-error criterion and the variable
+    projection of the initial state and the unmeasured load.
+
+    Parameters
+    ----------
+    system : lfc.model.PowerSystem
+        The nominal system: structure, tie lines and starting values of the parameters.
+    sample_time : float > 0
+        Sample time [s] of the data (the controller's, 0.1 s in Sec. 4.5).
+    parameters : sequence of str, default all of :data:`AREA_PARAMETERS`
+        The per-area parameters to identify; the others stay nominal. All five make the
+        model able to represent a change of any area parameter, Tg included (case III).
+    window : int or None, default None
+        Samples :meth:`update` refits on (``None``: all).
+    max_nfev : int, default 30
+        Function evaluations of the optimiser in :meth:`fit`.
+    max_nfev_update : int, default 4
+        Function evaluations per :meth:`update`, warm-started from the previous estimate.
+    max_condition : float, default 1e8
+        Largest condition number of the equilibrated sensitivity matrix accepted; above it
+        the physical parameters are not identifiable from the data: ``fit`` raises and
+        ``update`` freezes.
+
+    Attributes
+    ----------
+    parameters_ : dict of str to ndarray (n_areas,)
+        Identified value of every area parameter (the fixed ones at their nominal value).
+    parameter_std_ : dict of str to ndarray (n_areas,)
+        Asymptotic standard error of every identified parameter.
+    load_ : ndarray (n_areas, n_extra)
+        Identified load per extra input column [pu] (ΔPL = load_ @ w).
+    x0_ : ndarray (4 n_areas,)
+        Initial state of the last fitted window.
+    A_, B_, C_, D_ : ndarray
+        Discrete model; B_ maps [ΔPc, w] (the load columns are Bl,d L).
+    loss_, excitation_, frozen_, freeze_reason_, n_updates_, n_frozen_ : see
+        :class:`~lfc.ident.base.Identifier`.
+    """
+
+    def __init__(self, *, system, sample_time, parameters=AREA_PARAMETERS, window=None,
+                 max_nfev=30, max_nfev_update=4, max_condition=1e8):
+        self.system = system
+        self.sample_time = sample_time
+        self.parameters = parameters
+        self.window = window
+        self.max_nfev = max_nfev
+        self.max_nfev_update = max_nfev_update
+        self.max_condition = max_condition
+        self._validate_params()
+
+    # ------------------------------------------------------------------ parameters
+    def _validate_params(self):
+        owner = self._name()
+        if not isinstance(self.system, PowerSystem):
+            raise TypeError(f"The 'system' parameter of {owner} must be an lfc.PowerSystem. "
+                            f"Got {type(self.system).__name__} instead.")
+        _check_real(owner, "sample_time", self.sample_time, 0.0, low_open=True)
+        names = tuple(self.parameters) if not isinstance(self.parameters, str) else ()
+        if not names or any(p not in AREA_PARAMETERS for p in names) \
+                or len(set(names)) != len(names):
+            raise ValueError(f"The 'parameters' parameter of {owner} must be distinct names "
+                             f"from {AREA_PARAMETERS}. Got {self.parameters!r} instead.")
+        _check_int(owner, "window", self.window, 2, allow_none=True)
+        _check_int(owner, "max_nfev", self.max_nfev, 1)
+        _check_int(owner, "max_nfev_update", self.max_nfev_update, 1)
+        self._check_max_condition()
+
+    def _validate_params_shapes(self):
+        n = self.system.n_areas
+        if self.n_outputs_ != n or self.n_inputs_ < n:
+            raise ValueError(
+                f"The 'u' and 'y' parameters of {self._name()} must have at least {n} input "
+                f"columns (ΔPc, then constant load regressors) and {n} output columns (Δf). "
+                f"Got {self.n_inputs_} and {self.n_outputs_} instead.")
+
+    def _min_steps(self, n_inputs, n_outputs):
+        # x0 (4 n), the loads (n per extra column) and θ must be fewer than the residuals.
+        n = self.system.n_areas
+        n_linear = 4 * n + n * max(n_inputs - n, 0)
+        n_theta = len(tuple(self.parameters)) * n
+        return -(-(n_linear + n_theta) // max(n_outputs, 1)) + 1
+
+    # ------------------------------------------------------------------ model
+    def _values(self, theta):
+        """Area parameters {name: (n_areas,)} for θ = log(p / p_nominal)."""
+        n = self.system.n_areas
+        out = {}
+        for j, name in enumerate(self.parameters):
+            out[name] = self.system.parameter(name) * np.exp(theta[j * n:(j + 1) * n])
+        return out
+
+    def _discrete(self, theta):
+        """(Ad, Bc,d, Bl,d, C) of the system with the parameters θ, exact ZOH (4.2)-(4.3)."""
+        values = self._values(theta)
+        system = self.system.with_areas(**{k: list(v) for k, v in values.items()})
+        A, Bc, Bl, _ = system.matrices()
+        n = self.system.n_areas
+        Ad, Bd = zoh(A, np.hstack([Bc, Bl]), float(self.sample_time))
+        C = np.zeros((n, 4 * n))
+        C[np.arange(n), 4 * np.arange(n) + 2] = 1.0
+        return Ad, Bd[:, :n], Bd[:, n:], C
+
+    def _responses(self, theta, u):
+        """Forced response to ΔPc and the basis responses to x0 and the loads.
+
+        Returns ``(y_forced (N, n), basis (N n, n_linear))``: the model output is
+        y_forced + basis @ [x0; vec(L)] (vec row-major over (area, extra column)).
+        """
+        Ad, Bc, Bl, C = self._discrete(theta)
+        n = self.system.n_areas
+        n_x = 4 * n
+        uc, w = u[:, :n], u[:, n:]
+        n_extra = w.shape[1]
+        N = u.shape[0]
+        n_cols = n_x + n * n_extra + 1
+        X = np.zeros((n_x, n_cols))
+        X[:, :n_x] = np.eye(n_x)                         # state responses to x0 unit vectors
+        forcing = np.zeros((N, n_x, n_cols))
+        forcing[:, :, -1] = uc @ Bc.T                    # ΔPc forced response
+        for e in range(n_extra):                         # load of area i on column e
+            forcing[:, :, n_x + e::n_extra][:, :, :n] = w[:, e, None, None] * Bl[None, :, :]
+        out = np.empty((N, n, n_cols))
+        for k in range(N):
+            out[k] = C @ X
+            X = Ad @ X + forcing[k]
+        y_forced = out[:, :, -1]
+        basis = out[:, :, :-1].reshape(N * n, n_cols - 1)
+        return y_forced, basis
+
+    def _projected(self, theta, u, y):
+        """Residual after eliminating x0 and L by linear least squares, and the solution."""
+        y_forced, basis = self._responses(theta, u)
+        target = (y - y_forced).reshape(-1)
+        # Equilibrate the columns: x0 and L have very different scales.
+        scale = np.linalg.norm(basis, axis=0)
+        scale = np.where(scale > 0, scale, 1.0)
+        coef, *_ = np.linalg.lstsq(basis / scale, target, rcond=None)
+        coef = coef / scale
+        return target - basis @ coef, coef
+
+    def _optimise(self, theta0, u, y, max_nfev):
+        def fun(th):
+            return self._projected(th, u, y)[0]
+
+        res = least_squares(fun, theta0, method="lm" if theta0.size <= y.size else "trf",
+                            max_nfev=max_nfev, x_scale=1.0)
+        theta = res.x if np.all(np.isfinite(res.x)) else theta0
+        r0 = fun(theta0)
+        if np.sum(res.fun ** 2) > np.sum(r0 ** 2):        # never worse than the start
+            return theta0, r0, None
+        return theta, res.fun, res.jac
+
+    def _store(self, theta, u, y, residual, jac):
+        n = self.system.n_areas
+        _, coef = self._projected(theta, u, y)
+        Ad, Bc, Bl, C = self._discrete(theta)
+        n_extra = u.shape[1] - n
+        self.theta_ = theta.copy()
+        self.x0_ = coef[:4 * n].copy()
+        self.load_ = coef[4 * n:].reshape(n, n_extra) if n_extra else np.zeros((n, 0))
+        self.A_ = Ad
+        self.B_ = np.hstack([Bc, Bl @ self.load_]) if n_extra else Bc
+        self.C_ = C
+        self.D_ = np.zeros((n, u.shape[1]))
+        self.loss_ = float(np.mean(residual ** 2))
+        values = self._values(theta)
+        self.parameters_ = {name: (values[name] if name in values
+                                   else self.system.parameter(name)) for name in AREA_PARAMETERS}
+        std = {name: np.zeros(n) for name in AREA_PARAMETERS}
+        if jac is not None:
+            dof = max(residual.size - theta.size - coef.size, 1)
+            sigma2 = float(residual @ residual) / dof
+            with np.errstate(all="ignore"):
+                cov = sigma2 * np.linalg.pinv(jac.T @ jac)
+            sd = np.sqrt(np.abs(np.diag(cov)))
+            for j, name in enumerate(self.parameters):
+                std[name] = values[name] * sd[j * n:(j + 1) * n]   # d p = p d log p
+        self.parameter_std_ = std
+
+    def _jacobian(self, theta, u, y):
+        """Forward-difference sensitivity of the projected residual to θ."""
+        r0 = self._projected(theta, u, y)[0]
+        h = 1e-6
+        J = np.empty((r0.size, theta.size))
+        for j in range(theta.size):
+            th = theta.copy()
+            th[j] += h
+            J[:, j] = (self._projected(th, u, y)[0] - r0) / h
+        return J
+
+    # ------------------------------------------------------------------ fit / update
+    def _fit(self, u, y):
+        theta0 = np.zeros(len(tuple(self.parameters)) * self.system.n_areas)
+        cond = equilibrated_condition(self._jacobian(theta0, u, y))
+        if cond > self.max_condition:
+            self._raise_poor(cond)
+        theta, residual, jac = self._optimise(theta0, u, y, int(self.max_nfev))
+        self._store(theta, u, y, residual, jac)
+        self.excitation_ = cond if jac is None else equilibrated_condition(jac)
+        self._u_buf, self._y_buf = self._trim(u, y)
+
+    def _update(self, u_new, y_new):
+        self._u_buf, self._y_buf = self._trim(
+            np.vstack([self._u_buf, u_new]), np.vstack([self._y_buf, y_new]))
+        u, y = self._u_buf, self._y_buf
+        jac0 = self._jacobian(self.theta_, u, y)
+        cond = equilibrated_condition(jac0)   # identifiability on the data the fit uses
+        if cond > self.max_condition:
+            return self._freeze(cond, self._poor_reason(
+                cond, f"the parameter sensitivities of the {len(u)} samples the fit uses"))
+        theta, residual, jac = self._optimise(self.theta_, u, y, int(self.max_nfev_update))
+        self._store(theta, u, y, residual, jac0 if jac is None else jac)
+        return self._adapted(cond)
+
+    # ------------------------------------------------------------------ predictor API
+    def predict(self, u, y):
+        """Output-error predictions of ``y``: the model run from the initial state (and
+        loads) that best explain these data.
+
+        Row ``k`` is the model output at sample k + 1, driven by ``u[0..k]``; compare
+        ``predict(u, y)[:-1]`` with ``y[1:]`` as for the other identifiers.
+
+        Parameters
+        ----------
+        u : array_like (n_steps, n_inputs)
+        y : array_like (n_steps, n_outputs)
+
+        Returns
+        -------
+        ndarray (n_steps, n_outputs)
+        """
+        self._check_fitted()
+        u, y = self._check_data(u, y, min_steps=2, fitted_shapes=True)
+        residual, _ = self._projected(self.theta_, u, y)
+        fitted = y - residual.reshape(y.shape)
+        out = np.empty_like(fitted)
+        out[:-1] = fitted[1:]
+        x = self._state_at_end(u, fitted)
+        out[-1] = self.C_ @ x
+        return out
+
+    def _state_at_end(self, u, fitted):
+        """State after the last sample, from the projected initial state and loads."""
+        _, coef = self._projected(self.theta_, u, fitted)
+        n = self.system.n_areas
+        Ad, Bc, Bl, _ = self._discrete(self.theta_)
+        x = coef[:4 * n].copy()
+        load = coef[4 * n:].reshape(n, -1) if u.shape[1] > n else np.zeros((n, 0))
+        for k in range(u.shape[0]):
+            x = Ad @ x + Bc @ u[k, :n] + Bl @ (load @ u[k, n:])
+        return x
+
+    def simulate(self, u, y0):
+        """Free-run simulation with the identified loads from x[0] = C^+ y0 (or the state).
+
+        Parameters
+        ----------
+        u : array_like (n_steps, n_inputs)
+        y0 : array_like (n_outputs,) or (4 n_areas,)
+
+        Returns
+        -------
+        ndarray (n_steps, n_outputs)
+        """
+        self._check_fitted()
+        u, y0 = self._check_sim(u, y0, n_init=self.A_.shape[0])
+        x = y0.copy() if y0.size == self.A_.shape[0] else np.linalg.pinv(self.C_) @ y0
+        out = np.empty((u.shape[0], self.n_outputs_))
+        out[0] = self.C_ @ x
+        for k in range(u.shape[0] - 1):
+            x = self.A_ @ x + self.B_ @ u[k]
+            out[k + 1] = self.C_ @ x
+        return out
+
+    def to_state_space(self, dt, *, y0=None, u0=None):
+        """The identified discrete model (linear: the operating point is ignored).
+
+        Raises ``ValueError`` when ``dt`` differs from ``sample_time`` (the model is
+        discretised at that sample time).
+        """
+        self._check_fitted()
+        dt = _check_real(self._name(), "dt", dt, 0.0, low_open=True)
+        if abs(dt - float(self.sample_time)) > 1e-12:
+            raise ValueError(f"The 'dt' parameter of {self._name()}.to_state_space must equal "
+                             f"sample_time={float(self.sample_time):g}. Got {dt!r} instead.")
+        return control.ss(self.A_, self.B_, self.C_, self.D_, dt)
