@@ -58,16 +58,30 @@ def test_case_iii_mismatch_is_applied_to_the_plant_only(three_area):
     assert np.max(np.abs(trace.df - exact.df)) > 1e-4
 
 
-def test_adaptive_least_squares_updates_every_second(three_area):
+@pytest.mark.parametrize("measurement", ["interval_mean", "sample"])
+def test_adaptive_least_squares_updates_every_second(three_area, measurement):
     dist = lfc.disturbance.step([0.2] * 3, t0=1.0) + lfc.disturbance.noise(0.1, seed=1, n_areas=3)
     imc = IMC(pi(three_area), nominal_internal_model(three_area, TS), three_area.bias,
               identifier=LeastSquares(window=300), update_period=1.0, warmup=5.0,
-              filter_time_constant=0.5)
+              filter_time_constant=0.5, measurement=measurement)
     trace = lfc.simulate(three_area, imc, dist, t_end=30.0)
     times = [e[0] for e in imc.model_updates_]
     np.testing.assert_allclose(np.diff(times), 1.0, atol=1e-9)
     assert times[0] >= 5.0 - 1e-9
-    assert not all(e[3] for e in imc.model_updates_)       # some updates were accepted
+    # Every re-identification has a decision, and the counts add up.
+    counts = imc.adaptation_counts()
+    assert counts["updates"] == len(times) == counts["accepted"] + counts["frozen"] + \
+        counts["unstable"]
+    for e in imc.model_updates_:
+        assert e.frozen == (e.decision != "accepted")
+        if e.decision == "unstable":
+            assert float(e.reason.split("radius ")[1].split(" ")[0]) >= 1.0
+        if e.decision == "frozen":
+            assert e.reason
+    assert len(imc.models_) == counts["accepted"] + 1
+    decisions = trace.extras["model/decisions"]
+    np.testing.assert_array_equal(decisions.values[-1, :3],
+                                  [counts["accepted"], counts["frozen"], counts["unstable"]])
     assert imc.model.nstates == 3                          # first-order MIMO model (4.33)
     assert np.all(np.isfinite(trace.df)) and "model/parameters" in trace.extras
     fit = trace.extras["model/fit"].values
@@ -82,6 +96,8 @@ def test_no_excitation_freezes_and_keeps_the_initial_model(three_area):
     trace = lfc.simulate(three_area, imc, None, t_end=10.0)
     assert imc.model is model
     assert all(e[3] for e in imc.model_updates_)
+    assert all(e.decision == "frozen" and e.reason.startswith("data too poor")
+               for e in imc.model_updates_)
     assert np.all(np.isfinite(trace.u)) and np.all(trace.u == 0)
 
 

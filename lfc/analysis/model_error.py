@@ -17,9 +17,11 @@ from __future__ import annotations
 import control
 import numpy as np
 
+from ..sim.plant import interval_mean
 from ..sim.trace import Series
 
-__all__ = ["step_responses", "step_response_error", "model_error_series"]
+__all__ = ["step_responses", "step_response_error", "model_error_series",
+           "identification_data"]
 
 
 def _check_discrete(model, name):
@@ -121,3 +123,54 @@ def model_error_series(models, reference: control.StateSpace, horizon: float = 1
         t.append(float(time_))
         err.append([step_response_error(model, reference, horizon)])
     return Series(t, err, ["relative step-response error"], "1")
+
+
+def identification_data(trace, sample_time: float, *, model_input: str = "net_power",
+                        measurement: str = "interval_mean", intercept: bool = True):
+    """The identification data of a run at the controller's sample time, as an IMC sees them.
+
+    Inputs: the net power ΔP = ΔPm − ΔPtie of each area's swing equation (eq. 4.32) or the
+    control ΔPc; outputs: Δf sampled at the controller instants. With
+    ``measurement="interval_mean"`` row k's input is the mean of ΔP over
+    [t_k, t_k+1] (:func:`lfc.sim.interval_mean`; the last row, whose interval is not in the
+    trace, is dropped), with ``"sample"`` its value at t_k. ΔPc is held over each sample,
+    so both give the same control input.
+
+    Parameters
+    ----------
+    trace : lfc.sim.Trace
+    sample_time : float
+        Controller sample time [s], a multiple of the plant step.
+    model_input : {"net_power", "control"}
+    measurement : {"interval_mean", "sample"}
+    intercept : bool
+        Append a constant input column.
+
+    Returns
+    -------
+    u : ndarray (n_samples, n_areas [+ 1])
+    y : ndarray (n_samples, n_areas)
+    """
+    dt = float(trace.metadata.get("dt", trace.t[1] - trace.t[0]))
+    ratio = sample_time / dt
+    if not sample_time > 0 or abs(ratio - round(ratio)) > 1e-9:
+        raise ValueError("The 'sample_time' parameter of identification_data must be a positive "
+                         f"multiple of the plant step {dt:g} s. Got {sample_time!r} instead.")
+    if model_input not in ("net_power", "control"):
+        raise ValueError("The 'model_input' parameter of identification_data must be "
+                         f"'net_power' or 'control'. Got {model_input!r} instead.")
+    if measurement not in ("interval_mean", "sample"):
+        raise ValueError("The 'measurement' parameter of identification_data must be "
+                         f"'interval_mean' or 'sample'. Got {measurement!r} instead.")
+    k = int(round(ratio))
+    n = (len(trace.t) - 1) // k                         # complete intervals
+    signal = trace.u if model_input == "control" else trace.dPm - trace.dPtie
+    y = trace.df[:n * k:k].copy()
+    if measurement == "sample" or model_input == "control":
+        u = signal[:n * k:k].copy()
+    else:
+        u = interval_mean(signal[:n * k + 1].reshape(-1, *signal.shape[1:])[
+            np.arange(n)[:, None] * k + np.arange(k + 1)].transpose(1, 0, 2))
+    if intercept:
+        u = np.hstack([u, np.ones((len(u), 1))])
+    return u, y

@@ -38,6 +38,28 @@ two scenarios of the thesis:
 2. adaptive controller and model: ``redesign(controller, model)`` rebuilds the inner
    controller from each new model.
 
+Measurement of the model input (``measurement``). The internal model is a zero-order-hold
+model: over each controller sample it holds one input value. ΔPc is held by the plant, so
+its sample is exact; the net power ΔP = ΔPm − ΔPtie moves inside the sample (by up to
+0.1 pu in 0.1 s after a step), and its value at the start of the interval aliases that
+motion into the model. ``"interval_mean"`` (default) uses the mean of ΔP over the sample
+(:class:`lfc.sim.IntervalMean`), the value whose ZOH response matches the true one to
+first order (the swing-equation kernel is nearly flat over 0.1 s); ``"sample"`` uses the
+start-of-interval value. The output Δf is a state, sampled at the instants the model
+predicts. The mean over [t_k, t_k+1] is known at t_k+1, so the parallel model and the
+identifier use it one sample late, when it is complete.
+
+Adaptation record: every re-identification appends a :class:`ModelUpdate` to
+``model_updates_`` with its decision — ``"accepted"`` (the new model is deployed),
+``"frozen"`` (the identifier kept its model: poor excitation of the data the fit uses,
+outlier, numerical failure; the reason is recorded), ``"unstable"`` (the identified model
+is unstable and was rejected) — and, in scenario 2, the redesign's outcome
+(``"deployed"`` or ``"refused: <reason>"``, e.g. unsafe or non-physical).
+:meth:`IMC.adaptation_counts` tallies them. Only :class:`lfc.ident.PoorExcitation` of the
+identifier is treated as "freeze"; any other error is a bug or a misconfiguration and
+propagates. A misconfigured identifier fails at construction (its own validation, and
+:meth:`lfc.ident.Identifier.check_dimensions` against the IMC's data dimensions).
+
 Array convention: the model maps ΔP or ΔPc (n_areas,) to Δf (n_areas,) at the controller's
 sample time.
 """
@@ -45,19 +67,36 @@ sample time.
 from __future__ import annotations
 
 import time
-from typing import Callable
+from collections import Counter
+from typing import Callable, NamedTuple
 
 import control
 import numpy as np
 
 from .._validation import check_positive
+from ..ident.base import Identifier, PoorExcitation
 from ..sim.trace import Series
 from .base import Controller, Measurement
 
-__all__ = ["IMC", "nominal_internal_model", "swing_parameters", "net_power", "MODEL_INPUTS"]
+__all__ = ["IMC", "ModelUpdate", "nominal_internal_model", "swing_parameters", "net_power",
+           "MODEL_INPUTS", "MEASUREMENTS"]
 
 
 MODEL_INPUTS = ("net_power", "control")
+#: How the internal model's input is measured over each controller sample.
+MEASUREMENTS = ("interval_mean", "sample")
+
+
+class ModelUpdate(NamedTuple):
+    """One re-identification of the adaptive IMC (the first four fields as before)."""
+
+    t: float
+    parameters: np.ndarray
+    excitation: float
+    frozen: bool
+    decision: str             # "accepted", "frozen" or "unstable"
+    reason: str | None        # why it was frozen / rejected
+    redesign: str | None      # None, "deployed" or "refused: <reason>"
 
 
 def nominal_internal_model(system, sample_time: float,
@@ -93,19 +132,26 @@ def net_power(dPm, dPtie):
     return np.asarray(dPm) - np.asarray(dPtie)
 
 
-def swing_parameters(model: control.StateSpace):
+def swing_parameters(model: control.StateSpace, physical_only: bool = True):
     """Inertia 2H and damping D per area from a first-order ``net_power`` model (4.32).
 
     Inverts a = exp(−D Ts/2H), b = (1 − a)/D on the diagonal of A and B: D = (1 − a)/b and
-    2H = −D Ts / ln a. Returns ``(inertia_2h, damping)`` arrays, or ``None`` when a diagonal
-    is not physical (a ∉ (0, 1) or b <= 0), so that a caller keeps its previous design.
+    2H = −D Ts / ln a (2H = Ts/b when a = 1). Returns ``(inertia_2h, damping)`` arrays, or
+    ``None`` when a diagonal is not physical (a ∉ (0, 1) or b <= 0), so that a caller keeps
+    its previous design. With ``physical_only=False`` the inversion is also done for
+    a >= 1 (then D <= 0: a non-physical estimate reported as such, not hidden); ``None``
+    only when a <= 0 or b <= 0.
     """
     a = np.diag(np.asarray(model.A))[: model.noutputs]
     b = np.diag(np.asarray(model.B))[: model.noutputs]
-    if model.nstates != model.noutputs or np.any(a <= 0) or np.any(a >= 1) or np.any(b <= 0):
+    if model.nstates != model.noutputs or np.any(a <= 0) or np.any(b <= 0):
+        return None
+    if physical_only and np.any(a >= 1):
         return None
     damping = (1 - a) / b
-    inertia_2h = -damping * model.dt / np.log(a)
+    log_a = np.log(a)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        inertia_2h = np.where(a == 1.0, model.dt / b, -damping * model.dt / log_a)
     return inertia_2h, damping
 
 
@@ -125,7 +171,10 @@ class IMC(Controller):
     model_input : {"net_power", "control"}, default "net_power"
         The internal model's input: ΔP = ΔPm − ΔPtie (eq. 4.32) or ΔPc (Fig. 4.2).
     identifier : lfc.ident.Identifier or None
-        When given, the internal model is re-identified online (adaptive mode).
+        When given, the internal model is re-identified online (adaptive mode). Its window
+        and the warm-up must hold at least ``identifier.min_samples`` samples.
+    measurement : {"interval_mean", "sample"}, default "interval_mean"
+        How the model input is measured over each sample (module docstring).
     intercept : bool, default True
         Identify with a constant extra input, y[k+1] = A y[k] + B ΔP[k] + c, and drop c from
         the internal model. A constant unmeasured load otherwise biases the regression
@@ -137,14 +186,18 @@ class IMC(Controller):
         Seconds of data collected before the first identification.
     filter_time_constant : float, default 0.0
         IMC filter F = 1 / (λ s + 1), discretised at the sample time; 0 means F = 1.
-    redesign : callable (controller, model) -> bool, optional
+    redesign : callable (controller, model) -> bool or str, optional
         Scenario 2: called after every accepted new model to rebuild the inner controller;
-        returns whether the redesign was deployed.
+        returns True when the redesign was deployed, else the reason it was refused (a
+        string; False means "unsafe").
 
     Attributes
     ----------
-    model_updates_ : list of (t, parameters, excitation, frozen)
-        One entry per re-identification.
+    model_updates_ : list of ModelUpdate
+        One entry per re-identification: (t, parameters, excitation, frozen, decision,
+        reason, redesign).
+    models_ : list of (t, control.StateSpace)
+        The internal model in use from each time on (the initial one at t = 0).
     reidentification_times_ : list of float
         Wall time of each re-identification (identifier + redesign) [s].
     n_redesigns_ : int
@@ -152,9 +205,11 @@ class IMC(Controller):
     """
 
     def __init__(self, controller: Controller, model: control.StateSpace, bias, *,
-                 model_input: str = "net_power", identifier=None, intercept: bool = True, update_period: float = 1.0, warmup: float = 5.0,
+                 model_input: str = "net_power", identifier=None, intercept: bool = True,
+                 update_period: float = 1.0, warmup: float = 5.0,
                  filter_time_constant: float = 0.0,
-                 redesign: Callable[[Controller, control.StateSpace], bool] | None = None):
+                 redesign: Callable[[Controller, control.StateSpace], bool | str] | None = None,
+                 measurement: str = "interval_mean"):
         if not isinstance(controller, Controller):
             raise TypeError("The 'controller' parameter of IMC must be an lfc Controller. "
                             f"Got {type(controller).__name__} instead.")
@@ -168,12 +223,29 @@ class IMC(Controller):
             raise ValueError(f"The 'model_input' parameter of IMC must be one of {MODEL_INPUTS}. "
                              f"Got {model_input!r} instead.")
         self.model_input = model_input
+        if measurement not in MEASUREMENTS:
+            raise ValueError(f"The 'measurement' parameter of IMC must be one of {MEASUREMENTS}. "
+                             f"Got {measurement!r} instead.")
+        self.measurement = measurement
         self._check_model(model)
         self.initial_model = model
+        if identifier is not None and not isinstance(identifier, Identifier):
+            raise TypeError("The 'identifier' parameter of IMC must be an lfc.ident.Identifier "
+                            f"or None. Got {type(identifier).__name__} instead.")
         self.identifier = identifier
         self.intercept = bool(intercept)
         self.update_period = check_positive(update_period, "update_period", "IMC")
         self.warmup = check_positive(warmup, "warmup", "IMC", allow_zero=True)
+        if identifier is not None:
+            n_inputs = self.n_areas + int(self.intercept)
+            identifier.check_dimensions(n_inputs, self.n_areas)
+            need = identifier.min_samples(n_inputs, self.n_areas)
+            warm = int(round(self.warmup / self.sample_time)) + 1 - self._lag()
+            if warm < need:
+                raise ValueError(
+                    f"The 'warmup' parameter of IMC must collect at least {need} samples for "
+                    f"{type(identifier).__name__} ({n_inputs} inputs, {self.n_areas} outputs)."
+                    f" Got {warmup!r} s = {warm} samples instead.")
         ratio = self.update_period / self.sample_time
         if abs(ratio - round(ratio)) > 1e-9 or round(ratio) < 1:
             raise ValueError("The 'update_period' parameter of IMC must be a multiple of the "
@@ -199,6 +271,25 @@ class IMC(Controller):
     def seeds(self):
         return list(getattr(self.identifier, "seeds", [])) + list(getattr(self.controller, "seeds", []))
 
+    def first_update_time(self) -> float:
+        """Time [s] of this IMC's first re-identification, from its configuration.
+
+        Samples are taken at t = 0, Ts, 2 Ts, ...; the first re-identification comes once a
+        full update period of samples is in hand and the warm-up has passed (construction
+        guarantees that the warm-up holds the identifier's
+        :meth:`~lfc.ident.Identifier.min_samples`). Before this time nothing an identifier
+        learns can change the response.
+        """
+        if self.identifier is None:
+            return float("inf")
+        k = max(self._per_update - 1, int(np.ceil(self.warmup / self.sample_time - 1e-9)))
+        return k * self.sample_time
+
+    def _lag(self) -> int:
+        """Samples by which the model input is late: the interval mean of ΔP over
+        [t_k, t_k+1] is complete at t_k+1."""
+        return int(self.measurement == "interval_mean" and self.model_input == "net_power")
+
     def describe(self) -> str:
         ident = type(self.identifier).__name__ if self.identifier is not None else "fixed model"
         mode = "adaptive controller" if self.redesign else "static controller"
@@ -217,7 +308,8 @@ class IMC(Controller):
         self._k = 0
         self._fitted = False
         self._pending = 0
-        self.model_updates_: list[tuple[float, np.ndarray, float, bool]] = []
+        self.model_updates_: list[ModelUpdate] = []
+        self.models_: list[tuple[float, control.StateSpace]] = [(0.0, self.initial_model)]
         self.reidentification_times_: list[float] = []
         self.model_fit_: list[tuple[float, np.ndarray]] = []
         self.n_redesigns_ = 0
@@ -231,6 +323,16 @@ class IMC(Controller):
 
     def _compute(self, t: float, m: Measurement) -> np.ndarray:
         A, B, C = self.model.A, self.model.B, self.model.C
+        lag = self._lag()
+        if lag and self._k > 0:
+            if m.interval_mean is None:
+                raise ValueError("IMC(measurement='interval_mean') needs the interval means of "
+                                 "the measurement (lfc.sim.simulate provides them); got none "
+                                 f"at t = {t:g} s.")
+            mean_p = net_power(m.interval_mean.dPm, m.interval_mean.dPtie)
+            self._u_prev = mean_p                          # ΔP over [t_k-1, t_k]: complete now
+            if self.identifier is not None and self._u_hist:
+                self._u_hist[-1] = mean_p.copy()
         # Parallel model, driven by the model input of the previous sample.
         if self._k > 0:
             self._x = A @ self._x + B @ self._u_prev
@@ -241,17 +343,18 @@ class IMC(Controller):
         self._d_filtered = self._d_filtered + g * (d_hat - self._d_filtered)   # F d̂
         df_seen = y_model + self._d_filtered
         seen = Measurement(df=df_seen, dPtie=m.dPtie, ace=m.dPtie + self.bias * df_seen,
-                           dPm=m.dPm, dPg=m.dPg, neighbour_df=m.neighbour_df)
+                           dPm=m.dPm, dPg=m.dPg, neighbour_df=m.neighbour_df,
+                           interval_mean=m.interval_mean)
         u = self.controller.step(t, seen)
         p = u if self.model_input == "control" else net_power(m.dPm, m.dPtie)
         if self.identifier is not None:
-            self._u_hist.append(np.array(p, dtype=float))
+            self._u_hist.append(np.array(p, dtype=float))   # provisional until complete
             self._y_hist.append(m.df.copy())
             self._pending += 1
             if self._pending >= self._per_update and t + 1e-9 >= self.warmup:
                 self._reidentify(t)
                 # Only the recent past is used after the first fit (replay, fit window).
-                keep = max(self.replay_samples, self.fit_window) + 1
+                keep = max(self.replay_samples, self.fit_window) + 1 + lag
                 if self._fitted and len(self._u_hist) > keep:
                     del self._u_hist[:-keep], self._y_hist[:-keep]
         self._u_prev = np.array(p, dtype=float)
@@ -259,12 +362,17 @@ class IMC(Controller):
         return u
 
     def _reidentify(self, t: float) -> None:
-        # Rows pair y[k] with the u[k] applied after it, as the ARX regressor (4.37) expects.
-        u = np.asarray(self._u_hist)
-        y = np.asarray(self._y_hist)
+        # Rows pair y[k] with the u[k] applied after it, as the ARX regressor (4.37) expects;
+        # with interval means the newest row's input is not complete yet and waits.
+        lag = self._lag()
+        n_rows = len(self._u_hist) - lag
+        u = np.asarray(self._u_hist[:n_rows])
+        y = np.asarray(self._y_hist[:n_rows])
         regressors = np.hstack([u, np.ones((len(u), 1))]) if self.intercept else u
         ident = self.identifier
         start = time.perf_counter()
+        reason = None
+        redesign = None
         try:
             if not self._fitted:
                 ident.fit(regressors, y)
@@ -273,28 +381,65 @@ class IMC(Controller):
             else:
                 ident.update(regressors[-self._pending:], y[-self._pending:])
                 frozen = bool(ident.frozen_)
-        except ValueError:
+                reason = ident.freeze_reason_
+        except PoorExcitation as exc:
             # Data too poor to identify from (the identifier says so before estimating):
             # keep the current model and try again at the next update.
-            frozen = True
+            frozen, reason = True, str(exc)
         self._pending = 0
+        decision = "frozen" if frozen else "accepted"
         if not frozen:
             n = self.n_areas
             # Linearise at the nominal point, where the constant regressor (if any) is 1.
             u0 = np.r_[np.zeros(n), 1.0] if self.intercept else np.zeros(n)
             new = ident.to_state_space(self.sample_time, y0=np.zeros(n), u0=u0)
             new = control.ss(new.A, new.B[:, :n], new.C, new.D[:, :n], self.sample_time)
-            if self._accept(new):
-                self._switch_model(new, u, y)
+            reason = self._rejection(new)
+            if reason is None:
+                self._switch_model(new, u, y, lag)
+                self.models_.append((float(t), new))
                 if self.redesign is not None:
-                    self.n_redesigns_ += bool(self.redesign(self.controller, new))
+                    outcome = self.redesign(self.controller, new)
+                    if outcome is True:
+                        redesign = "deployed"
+                        self.n_redesigns_ += 1
+                    else:
+                        redesign = "refused: " + (outcome if isinstance(outcome, str)
+                                                  else "unsafe")
             else:
-                frozen = True
+                frozen, decision = True, "unstable"
         self.reidentification_times_.append(time.perf_counter() - start)
         if self._fitted:
             self._record_fit(t, regressors, y)
         excitation = float(getattr(ident, "excitation_", np.inf)) if self._fitted else np.inf
-        self.model_updates_.append((t, self._flat_params(), excitation, frozen))
+        self.model_updates_.append(ModelUpdate(t, self._flat_params(), excitation, frozen,
+                                               decision, reason, redesign))
+
+    def adaptation_counts(self) -> dict:
+        """How the re-identifications went: the counts the adaptation is judged by.
+
+        Returns
+        -------
+        dict
+            ``"updates"``, ``"accepted"``, ``"frozen"``, ``"unstable"``,
+            ``"redesign_deployed"``, ``"redesign_refused"`` (ints) and
+            ``"frozen_reasons"``, ``"refused_reasons"`` (Counter of the reason's kind, the
+            text before the first colon, e.g. "poor excitation", "unsafe").
+        """
+        ups = self.model_updates_
+        refused = [u.redesign[len("refused: "):] for u in ups
+                   if u.redesign is not None and u.redesign.startswith("refused")]
+        return {
+            "updates": len(ups),
+            "accepted": sum(u.decision == "accepted" for u in ups),
+            "frozen": sum(u.decision == "frozen" for u in ups),
+            "unstable": sum(u.decision == "unstable" for u in ups),
+            "redesign_deployed": sum(u.redesign == "deployed" for u in ups),
+            "redesign_refused": len(refused),
+            "frozen_reasons": Counter((u.reason or "unknown").split(":")[0] for u in ups
+                                      if u.decision == "frozen"),
+            "refused_reasons": Counter(r.split(":")[0] for r in refused),
+        }
 
     #: Samples of the most recent data on which the model fit is reported.
     fit_window = 300
@@ -309,16 +454,22 @@ class IMC(Controller):
         if np.all(np.isfinite(fit)):
             self.model_fit_.append((t, np.asarray(fit, dtype=float)))
 
-    def _accept(self, model) -> bool:
+    def _rejection(self, model) -> str | None:
+        """Why an identified model cannot be the internal model, or None when it can."""
         try:
             self._check_model(model)
-        except (TypeError, ValueError):
-            return False
+        except (TypeError, ValueError) as exc:
+            return f"malformed: {exc}"
         mats = (model.A, model.B, model.C, model.D)
         if not all(np.all(np.isfinite(M)) for M in mats):
-            return False
+            return "numerical failure: non-finite model"
         # An unstable internal model would make d̂ grow without bound (IMC needs a stable G).
-        return bool(np.max(np.abs(np.linalg.eigvals(model.A))) < 1.0)
+        # A radius within 1e-9 of 1 is the marginal mode of the interconnected system
+        # (Σ ΔPtie is conserved, eigenvalue 1 of the ZOH model), which no input excites.
+        radius = float(np.max(np.abs(np.linalg.eigvals(model.A))))
+        if radius > 1.0 + 1e-9:
+            return f"unstable: spectral radius {radius:.6g} > 1"
+        return None
 
     def applied(self, u: np.ndarray) -> None:
         """Forward the applied ΔPc to the inner controller (and to a ΔPc-driven model)."""
@@ -331,13 +482,14 @@ class IMC(Controller):
     #: Samples replayed through a new model to initialise its state.
     replay_samples = 300
 
-    def _switch_model(self, model, u, y) -> None:
+    def _switch_model(self, model, u, y, lag=0) -> None:
         # Re-run the new model over the recent inputs, from the state that matches the output
         # measured at the start of the replay, so its state is consistent with what it has
-        # seen; the current sample's input (last row) has not been applied yet.
+        # seen. Without lag the last row is the current sample, whose input has not been
+        # applied yet; with lag (interval means) every row's input has been applied.
         start = max(0, len(u) - 1 - self.replay_samples)
         x = np.linalg.pinv(model.C) @ y[start]
-        for k in range(start, len(u) - 1):
+        for k in range(start, len(u) - 1 + lag):
             x = model.A @ x + model.B @ u[k]
         self.model = model
         self._x = x
@@ -360,6 +512,14 @@ class IMC(Controller):
         out["model/excitation"] = Series(t, [[min(e[2], 1e300)] for e in self.model_updates_],
                                          ["condition number"])
         out["model/frozen"] = Series(t, [[float(e[3])] for e in self.model_updates_], ["frozen"])
+        # Cumulative counts of the decisions (adaptation_counts over time).
+        kinds = ("accepted", "frozen", "unstable")
+        counts = np.cumsum([[float(e.decision == k) for k in kinds]
+                            + [float(e.redesign == "deployed"),
+                               float(e.redesign is not None and e.redesign != "deployed")]
+                            for e in self.model_updates_], axis=0)
+        out["model/decisions"] = Series(t, counts, list(kinds) + ["redesign deployed",
+                                                                  "redesign refused"])
         if self.model_fit_:
             out["model/fit"] = Series([f[0] for f in self.model_fit_],
                                       [f[1] for f in self.model_fit_],

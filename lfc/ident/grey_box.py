@@ -12,11 +12,21 @@ estimated as log(p / p_nominal) so that they stay positive and unit-free. ``w`` 
 extra input columns beyond the N control inputs (the IMC's constant regressor): each gets
 an unknown per-area load L, so a constant unmeasured load step is part of the model.
 
-Estimation: output error, V(θ) = Σ_k ||Δf[k] − Δf̂[k | θ, x0, L]||² (eq. 4.38 with a
-free-run predictor), by Gauss-Newton / Levenberg-Marquardt
-(``scipy.optimize.least_squares``). The model output is linear in the initial state x0 and
-the loads L, so for every θ they are eliminated by linear least squares (variable
-projection, Golub and Pereyra 1973): only θ is iterated.
+Estimation: prediction error, V(θ) = Σ_k ||Δf[k] − Δf̂[k|k−1]||² (eq. 4.38), by
+Levenberg-Marquardt (``scipy.optimize.least_squares``), with the one-step predictor
+
+    x̂[k+1] = Ad x̂[k] + Bc,d ΔPc[k] + Bl,d L w[k] + K (Δf[k] − C x̂[k]).
+
+``noise_model="load"`` (default): the unmeasured load is white noise held over each sample,
+entering through Bl,d, so K is the steady-state Kalman gain of Q = Bl,d Bl,d^T and a
+negligible measurement noise R = ``measurement_noise_ratio`` I (the load noise of case I is
+exactly of this form; a prediction-error fit with the true noise model stays consistent in
+closed loop, where the output-error fit is biased). K is computed at the estimate at the
+start of every fit or update and held during its iterations (a relaxation: at a fixed point
+K = K(θ)). ``noise_model="none"``: K = 0, output error (the free-run model; right for
+noise-free data). The predictor output is linear in the initial state x0 and the loads L,
+so for every θ they are eliminated by linear least squares (variable projection, Golub and
+Pereyra 1973): only θ is iterated.
 
 Excitation (identifiability) is judged on the data the fit uses by the condition number of
 the column-equilibrated Jacobian ∂Δf̂/∂θ at the estimate, the sensitivity matrix whose rank
@@ -29,13 +39,17 @@ from __future__ import annotations
 
 import control
 import numpy as np
+import scipy.linalg
 from scipy.optimize import least_squares
 
 from ..model.discretise import zoh
 from ..model.system import PowerSystem
 from .base import Identifier, _check_int, _check_real, equilibrated_condition
 
-__all__ = ["GreyBoxAreaModel", "AREA_PARAMETERS"]
+__all__ = ["GreyBoxAreaModel", "AREA_PARAMETERS", "NOISE_MODELS"]
+
+#: Noise models of the one-step predictor.
+NOISE_MODELS = ("load", "none")
 
 #: Per-area physical parameters the grey-box model can identify (fields of lfc.model.Area).
 AREA_PARAMETERS = ("inertia_2h", "damping", "droop", "governor_time_constant",
@@ -67,6 +81,16 @@ class GreyBoxAreaModel(Identifier):
         Largest condition number of the equilibrated sensitivity matrix accepted; above it
         the physical parameters are not identifiable from the data: ``fit`` raises and
         ``update`` freezes.
+    noise_model : {"load", "none"}, default "load"
+        The predictor's noise model (module docstring).
+    parameter_range : float > 1, default 3.0
+        Every parameter is kept within a factor ``parameter_range`` of its nominal value
+        (bounded trust-region least squares): the physical prior of a grey-box model. It
+        keeps noise-dominated data from driving a parameter to a degenerate value (0 or
+        inf), where the sensitivities vanish and the model stops being physical.
+    measurement_noise_ratio : float > 0, default 1e-6
+        R / (load-noise variance) of the Kalman gain: the Δf measurement is taken as far
+        more accurate than the load is predictable.
 
     Attributes
     ----------
@@ -85,7 +109,8 @@ class GreyBoxAreaModel(Identifier):
     """
 
     def __init__(self, *, system, sample_time, parameters=AREA_PARAMETERS, window=None,
-                 max_nfev=30, max_nfev_update=4, max_condition=1e8):
+                 max_nfev=30, max_nfev_update=4, max_condition=1e8, noise_model="load",
+                 parameter_range=3.0, measurement_noise_ratio=1e-6):
         self.system = system
         self.sample_time = sample_time
         self.parameters = parameters
@@ -93,6 +118,9 @@ class GreyBoxAreaModel(Identifier):
         self.max_nfev = max_nfev
         self.max_nfev_update = max_nfev_update
         self.max_condition = max_condition
+        self.noise_model = noise_model
+        self.parameter_range = parameter_range
+        self.measurement_noise_ratio = measurement_noise_ratio
         self._validate_params()
 
     # ------------------------------------------------------------------ parameters
@@ -111,6 +139,12 @@ class GreyBoxAreaModel(Identifier):
         _check_int(owner, "max_nfev", self.max_nfev, 1)
         _check_int(owner, "max_nfev_update", self.max_nfev_update, 1)
         self._check_max_condition()
+        if self.noise_model not in NOISE_MODELS:
+            raise ValueError(f"The 'noise_model' parameter of {owner} must be one of "
+                             f"{NOISE_MODELS}. Got {self.noise_model!r} instead.")
+        _check_real(owner, "parameter_range", self.parameter_range, 1.0, low_open=True)
+        _check_real(owner, "measurement_noise_ratio", self.measurement_noise_ratio, 0.0,
+                    low_open=True)
 
     def _validate_params_shapes(self):
         n = self.system.n_areas
@@ -147,13 +181,29 @@ class GreyBoxAreaModel(Identifier):
         C[np.arange(n), 4 * np.arange(n) + 2] = 1.0
         return Ad, Bd[:, :n], Bd[:, n:], C
 
-    def _responses(self, theta, u):
+    def _gain(self, theta):
+        """Predictor gain K at θ: steady-state Kalman gain of the load noise, or 0."""
+        n = self.system.n_areas
+        if self.noise_model == "none":
+            return np.zeros((4 * n, n))
+        Ad, _, Bl, C = self._discrete(theta)
+        # Q + 1e-12 I: the marginal tie-sum mode is not excited by the load (stabilisability).
+        Q = Bl @ Bl.T + 1e-12 * np.eye(4 * n)
+        R = float(self.measurement_noise_ratio) * np.eye(n)
+        try:
+            P = scipy.linalg.solve_discrete_are(Ad.T, C.T, Q, R)
+        except (np.linalg.LinAlgError, ValueError):
+            return np.zeros((4 * n, n))   # no stabilising solution: output error at this θ
+        return Ad @ P @ C.T @ np.linalg.inv(C @ P @ C.T + R)
+
+    def _responses(self, theta, u, y, K):
         """Forced response to ΔPc and the basis responses to x0 and the loads.
 
-        Returns ``(y_forced (N, n), basis (N n, n_linear))``: the model output is
+        Returns ``(y_forced (N, n), basis (N n, n_linear))``: the predictor output is
         y_forced + basis @ [x0; vec(L)] (vec row-major over (area, extra column)).
         """
         Ad, Bc, Bl, C = self._discrete(theta)
+        F = Ad - K @ C                                   # predictor dynamics
         n = self.system.n_areas
         n_x = 4 * n
         uc, w = u[:, :n], u[:, n:]
@@ -163,20 +213,21 @@ class GreyBoxAreaModel(Identifier):
         X = np.zeros((n_x, n_cols))
         X[:, :n_x] = np.eye(n_x)                         # state responses to x0 unit vectors
         forcing = np.zeros((N, n_x, n_cols))
-        forcing[:, :, -1] = uc @ Bc.T                    # ΔPc forced response
+        forcing[:, :, -1] = uc @ Bc.T + y @ K.T          # ΔPc and innovation forcing
         for e in range(n_extra):                         # load of area i on column e
             forcing[:, :, n_x + e::n_extra][:, :, :n] = w[:, e, None, None] * Bl[None, :, :]
         out = np.empty((N, n, n_cols))
+        rows = 4 * np.arange(n) + 2                      # C selects the Δf states
         for k in range(N):
-            out[k] = C @ X
-            X = Ad @ X + forcing[k]
+            out[k] = X[rows]
+            X = F @ X + forcing[k]
         y_forced = out[:, :, -1]
         basis = out[:, :, :-1].reshape(N * n, n_cols - 1)
         return y_forced, basis
 
-    def _projected(self, theta, u, y):
+    def _projected(self, theta, u, y, K):
         """Residual after eliminating x0 and L by linear least squares, and the solution."""
-        y_forced, basis = self._responses(theta, u)
+        y_forced, basis = self._responses(theta, u, y, K)
         target = (y - y_forced).reshape(-1)
         # Equilibrate the columns: x0 and L have very different scales.
         scale = np.linalg.norm(basis, axis=0)
@@ -186,20 +237,24 @@ class GreyBoxAreaModel(Identifier):
         return target - basis @ coef, coef
 
     def _optimise(self, theta0, u, y, max_nfev):
-        def fun(th):
-            return self._projected(th, u, y)[0]
+        K = self._gain(theta0)
 
-        res = least_squares(fun, theta0, method="lm" if theta0.size <= y.size else "trf",
-                            max_nfev=max_nfev, x_scale=1.0)
+        def fun(th):
+            return self._projected(th, u, y, K)[0]
+
+        bound = np.log(float(self.parameter_range))
+        res = least_squares(fun, np.clip(theta0, -bound, bound), method="trf",
+                            bounds=(-bound, bound), max_nfev=max_nfev, x_scale=1.0)
         theta = res.x if np.all(np.isfinite(res.x)) else theta0
         r0 = fun(theta0)
         if np.sum(res.fun ** 2) > np.sum(r0 ** 2):        # never worse than the start
-            return theta0, r0, None
-        return theta, res.fun, res.jac
+            return theta0, r0, None, K
+        return theta, res.fun, res.jac, K
 
-    def _store(self, theta, u, y, residual, jac):
+    def _store(self, theta, u, y, residual, jac, K):
         n = self.system.n_areas
-        _, coef = self._projected(theta, u, y)
+        _, coef = self._projected(theta, u, y, K)
+        self.K_ = self._gain(theta)
         Ad, Bc, Bl, C = self._discrete(theta)
         n_extra = u.shape[1] - n
         self.theta_ = theta.copy()
@@ -224,47 +279,53 @@ class GreyBoxAreaModel(Identifier):
                 std[name] = values[name] * sd[j * n:(j + 1) * n]   # d p = p d log p
         self.parameter_std_ = std
 
-    def _jacobian(self, theta, u, y):
+    def _jacobian(self, theta, u, y, K):
         """Forward-difference sensitivity of the projected residual to θ."""
-        r0 = self._projected(theta, u, y)[0]
+        r0 = self._projected(theta, u, y, K)[0]
         h = 1e-6
         J = np.empty((r0.size, theta.size))
         for j in range(theta.size):
             th = theta.copy()
             th[j] += h
-            J[:, j] = (self._projected(th, u, y)[0] - r0) / h
+            J[:, j] = (self._projected(th, u, y, K)[0] - r0) / h
         return J
 
     # ------------------------------------------------------------------ fit / update
     def _fit(self, u, y):
-        theta0 = np.zeros(len(tuple(self.parameters)) * self.system.n_areas)
-        cond = equilibrated_condition(self._jacobian(theta0, u, y))
+        theta = np.zeros(len(tuple(self.parameters)) * self.system.n_areas)
+        jac = None
+        for _ in range(2):     # relaxation: K at the start of each round
+            theta, residual, jac_round, K = self._optimise(theta, u, y, int(self.max_nfev))
+            jac = jac_round if jac_round is not None else jac
+        if jac is None:
+            jac = self._jacobian(theta, u, y, K)
+        cond = equilibrated_condition(jac)
         if cond > self.max_condition:
             self._raise_poor(cond)
-        theta, residual, jac = self._optimise(theta0, u, y, int(self.max_nfev))
-        self._store(theta, u, y, residual, jac)
-        self.excitation_ = cond if jac is None else equilibrated_condition(jac)
+        self._store(theta, u, y, residual, jac, K)
+        self.excitation_ = cond
         self._u_buf, self._y_buf = self._trim(u, y)
 
     def _update(self, u_new, y_new):
         self._u_buf, self._y_buf = self._trim(
             np.vstack([self._u_buf, u_new]), np.vstack([self._y_buf, y_new]))
         u, y = self._u_buf, self._y_buf
-        jac0 = self._jacobian(self.theta_, u, y)
-        cond = equilibrated_condition(jac0)   # identifiability on the data the fit uses
+        theta, residual, jac, K = self._optimise(self.theta_, u, y, int(self.max_nfev_update))
+        if jac is None:
+            jac = self._jacobian(theta, u, y, K)
+        cond = equilibrated_condition(jac)   # identifiability on the data the fit uses
         if cond > self.max_condition:
             return self._freeze(cond, self._poor_reason(
                 cond, f"the parameter sensitivities of the {len(u)} samples the fit uses"))
-        theta, residual, jac = self._optimise(self.theta_, u, y, int(self.max_nfev_update))
-        self._store(theta, u, y, residual, jac0 if jac is None else jac)
+        self._store(theta, u, y, residual, jac, K)
         return self._adapted(cond)
 
     # ------------------------------------------------------------------ predictor API
     def predict(self, u, y):
-        """Output-error predictions of ``y``: the model run from the initial state (and
-        loads) that best explain these data.
+        """One-step-ahead predictions ŷ[k+1|k] of the predictor (module docstring), run
+        from the initial state (and loads) that best explain these data.
 
-        Row ``k`` is the model output at sample k + 1, driven by ``u[0..k]``; compare
+        Row ``k`` predicts ``y[k+1]`` from the data up to sample k; compare
         ``predict(u, y)[:-1]`` with ``y[1:]`` as for the other identifiers.
 
         Parameters
@@ -278,24 +339,14 @@ class GreyBoxAreaModel(Identifier):
         """
         self._check_fitted()
         u, y = self._check_data(u, y, min_steps=2, fitted_shapes=True)
-        residual, _ = self._projected(self.theta_, u, y)
-        fitted = y - residual.reshape(y.shape)
-        out = np.empty_like(fitted)
-        out[:-1] = fitted[1:]
-        x = self._state_at_end(u, fitted)
-        out[-1] = self.C_ @ x
-        return out
-
-    def _state_at_end(self, u, fitted):
-        """State after the last sample, from the projected initial state and loads."""
-        _, coef = self._projected(self.theta_, u, fitted)
-        n = self.system.n_areas
-        Ad, Bc, Bl, _ = self._discrete(self.theta_)
-        x = coef[:4 * n].copy()
-        load = coef[4 * n:].reshape(n, -1) if u.shape[1] > n else np.zeros((n, 0))
-        for k in range(u.shape[0]):
-            x = Ad @ x + Bc @ u[k, :n] + Bl @ (load @ u[k, n:])
-        return x
+        # Append one sample so that the last row's prediction (of the sample after the
+        # data) is produced too; its own residual is discarded.
+        u_ext = np.vstack([u, u[-1:]])
+        y_ext = np.vstack([y, y[-1:]])
+        _, coef = self._projected(self.theta_, u, y, self.K_)
+        y_forced, basis = self._responses(self.theta_, u_ext, y_ext, self.K_)
+        fitted = y_forced + (basis @ coef).reshape(y_ext.shape)
+        return fitted[1:]
 
     def simulate(self, u, y0):
         """Free-run simulation with the identified loads from x[0] = C^+ y0 (or the state).

@@ -204,8 +204,10 @@ class PredictionErrorSS(Identifier):
                 X = np.einsum("pij,pj->pi", F, X) + Gw[k]  # x̂[k+1] = (A-KC) x̂ + B u + K y
                 Yhat[k] = X[:, :ny]  # ŷ[k+1] = C x̂[k+1]
             E = y[1:, None, :] - Yhat  # e[k+1] = y[k+1] - ŷ[k+1]
-        E = np.nan_to_num(E, nan=_BIG, posinf=_BIG, neginf=-_BIG)
-        np.clip(E, -_BIG, _BIG, out=E)
+        # The overflow guard is relative to the data, so that data of 1e200 are not clipped.
+        big = _BIG * max(1.0, float(np.max(np.abs(y))))
+        E = np.nan_to_num(E, nan=big, posinf=big, neginf=-big)
+        np.clip(E, -big, big, out=E)
         return E.transpose(1, 0, 2).reshape(P, -1)
 
     def _loss(self, theta, u, y):

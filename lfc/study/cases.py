@@ -23,13 +23,13 @@ from ..control.imc import IMC, net_power, nominal_internal_model, swing_paramete
 from ..control.mpc import discretise_area_models
 from .experiments import (ExperimentFileError, _check_controller, _check_table, _INT1, _NONNEG,
                           _POS, build_controller)
-from ..ident import (ExtremeLearningMachine, KalmanIdentifier, LeastSquares, PredictionErrorSS,
-                    RecursiveLeastSquares)
+from ..ident import (ExtremeLearningMachine, GreyBoxAreaModel, KalmanIdentifier, LeastSquares,
+                    PredictionErrorSS, RecursiveLeastSquares)
 from ..sim.simulate import simulate
 from ..analysis.stats import mean_interval, paired_difference, verdict
 
 __all__ = ["load_study", "build_identifier", "case_plant", "case_disturbance", "build_imc",
-           "run_case", "response_metrics", "case_seeds", "uses_intercept", "controller_factory", "swing_redesign", "closed_loop_radius", "compare", "Comparison",
+           "run_case", "response_metrics", "case_seeds", "uses_intercept", "controller_factory", "swing_redesign", "area_redesign", "closed_loop_radius", "compare", "Comparison",
            "IDENTIFIERS"]
 
 IDENTIFIERS = {
@@ -38,6 +38,7 @@ IDENTIFIERS = {
     "pem": PredictionErrorSS,
     "elm": ExtremeLearningMachine,
     "kalman": KalmanIdentifier,
+    "grey_box": GreyBoxAreaModel,
 }
 _FLOAT_ANY = (lambda v: True, "any value")
 _SIM = {
@@ -54,6 +55,7 @@ _IMC = {
     "update_period": ("float", _POS), "window": ("float", _POS), "warmup": ("float", _NONNEG),
     "model_input": ("choice:net_power,control", None), "intercept": ("bool", None),
     "filter_time_constant": ("float", _NONNEG),
+    "measurement": ("choice:interval_mean,sample", None),
 }
 _IDENT = {
     "least_squares": {"regularisation": ("float", _NONNEG), "window": ("int", _INT1)},
@@ -63,6 +65,8 @@ _IDENT = {
     "elm": {"n_hidden": ("int", _INT1), "regularisation": ("float", _POS),
             "forgetting": ("float", _POS), "seed": ("int", (lambda v: v >= 0, ">= 0"))},
     "kalman": {"forgetting": ("float", _POS), "process_noise": ("float", _NONNEG)},
+    "grey_box": {"window": ("int", _INT1), "max_nfev": ("int", _INT1),
+                 "max_nfev_update": ("int", _INT1)},
 }
 
 
@@ -116,14 +120,19 @@ def load_study(path) -> dict:
             "imc": imc, "identifiers": identifiers}
 
 
-def build_identifier(spec: dict, seed_offset: int = 0):
+def build_identifier(spec: dict, seed_offset: int = 0, *, system=None,
+                     sample_time: float | None = None):
     """An unfitted identifier from one validated ``[identifiers.NAME]`` table.
 
     ``seed_offset`` shifts an ELM's seed so that each simulation seed draws its own network.
+    The grey-box model (``kind = "grey_box"``) also needs the nominal ``system`` and the
+    ``sample_time`` of its data.
     """
     params = {k: v for k, v in spec.items() if k != "kind"}
     if spec["kind"] == "elm":
         params["seed"] = params.get("seed", 0) + seed_offset
+    if spec["kind"] == "grey_box":
+        params.update(system=system, sample_time=sample_time)
     return IDENTIFIERS[spec["kind"]](**params)
 
 
@@ -172,15 +181,36 @@ def swing_redesign(system):
     def redesign(controller, model):
         params = swing_parameters(model)
         if params is None:
-            return False
+            return "non-physical: a diagonal of A outside (0, 1) or of B <= 0"
         inertia_2h, damping = params
         updated = system.with_areas(inertia_2h=list(inertia_2h), damping=list(damping))
         previous = controller.models_
         controller.set_models(discretise_area_models(updated, controller.sample_time))
         # Safety: never deploy a design that does not stabilise the nominal plant.
-        if closed_loop_radius(system, controller) >= 1.0 - 1e-9:
+        radius = closed_loop_radius(system, controller)
+        if radius >= 1.0 - 1e-9:
             controller.set_models(previous)
-            return False
+            return f"unsafe: closed-loop radius {radius:.4g} on the nominal plant"
+        return True
+    return redesign
+
+
+def area_redesign(system, identifier):
+    """Scenario 2 for the grey-box model: rebuild the inner MPC from every area parameter
+    the identifier estimated (2H, D, R, Tg, Tt, :class:`lfc.ident.GreyBoxAreaModel`).
+
+    The design is deployed only when it stabilises the identified plant (the best knowledge
+    of the plant at that time); otherwise the current design is kept.
+    """
+    def redesign(controller, model):
+        values = identifier.parameters_
+        updated = system.with_areas(**{k: list(v) for k, v in values.items()})
+        previous = controller.models_
+        controller.set_models(discretise_area_models(updated, controller.sample_time))
+        radius = closed_loop_radius(updated, controller)
+        if radius >= 1.0 - 1e-9:
+            controller.set_models(previous)
+            return f"unsafe: closed-loop radius {radius:.4g} on the identified plant"
         return True
     return redesign
 
@@ -228,15 +258,20 @@ def build_imc(study: dict, system, controller_name: str, identifier_name: str | 
     model = nominal_internal_model(system, inner.sample_time, model_input)
     identifier = None
     if identifier_name is not None:
-        identifier = build_identifier(study["identifiers"][identifier_name], seed_offset=seed)
+        identifier = build_identifier(study["identifiers"][identifier_name], seed_offset=seed,
+                                      system=system, sample_time=inner.sample_time)
     intercept = options.get("intercept", True)
     if identifier_name is not None:
         intercept = uses_intercept(study, identifier_name, intercept)
+    redesign = None
+    if scenario == "adaptive":
+        redesign = (area_redesign(system, identifier) if isinstance(identifier, GreyBoxAreaModel)
+                    else swing_redesign(system))
     return IMC(inner, model, system.bias, model_input=model_input, identifier=identifier,
                intercept=intercept, update_period=options.get("update_period", 1.0),
                warmup=options.get("warmup", 5.0),
                filter_time_constant=options.get("filter_time_constant", 0.0),
-               redesign=swing_redesign(system) if scenario == "adaptive" else None)
+               redesign=redesign, measurement=options.get("measurement", "interval_mean"))
 
 
 def run_case(study: dict, system, case_name: str, controller, seed: int = 0,
