@@ -561,3 +561,70 @@ def test_update_on_unfitted_recursive_identifier_starts_from_prior():
     b = RecursiveLeastSquares().fit(u, y)
     np.testing.assert_allclose(a.theta_, b.theta_, rtol=1e-12)
     assert a.n_updates_ == 1
+
+
+# ----------------------------------------------------------------------------- reliability
+SCALED = [
+    lambda: LeastSquares(),
+    lambda: RecursiveLeastSquares(),
+    lambda: KalmanIdentifier(),
+    lambda: PredictionErrorSS(),
+    lambda: ExtremeLearningMachine(n_hidden=10, regularisation=1e-3),
+]
+
+
+@pytest.mark.parametrize("make", SCALED, ids=IDS)
+@pytest.mark.parametrize("scale", [1e-4, 1e4, 1e200])
+def test_same_model_after_rescaling_the_data(make, scale):
+    # Both u and y scaled by c: y[k+1] = A y[k] + B u[k] is unchanged, so A and B must be.
+    u, y = arx_data(n=400, seed=30)
+    ref = make().fit(u[:300], y[:300])
+    scaled = make().fit(u[:300] * scale, y[:300] * scale)
+    for i in range(300, 400, 10):
+        ref.update(u[i:i + 10], y[i:i + 10])
+        scaled.update(u[i:i + 10] * scale, y[i:i + 10] * scale)
+    assert not scaled.frozen_
+    assert scaled.excitation_ == pytest.approx(ref.excitation_, rel=1e-6)
+    np.testing.assert_allclose(scaled.A_, ref.A_, atol=1e-6)
+    np.testing.assert_allclose(scaled.B_, ref.B_, atol=1e-6)
+
+
+def test_excitation_measure_does_not_overflow():
+    u, y = arx_data(n=100, seed=31)
+    phi = np.hstack([y, u])
+    for scale in (1e-200, 1e200):
+        assert equilibrated_condition(phi * scale) == pytest.approx(equilibrated_condition(phi))
+
+
+@pytest.mark.parametrize("make", [
+    lambda: RecursiveLeastSquares(),
+    lambda: ExtremeLearningMachine(n_hidden=10, regularisation=1e-3),
+], ids=["rls", "elm"])
+def test_an_outlier_burst_is_refused(make):
+    u, y = arx_data(n=600, seed=3)
+    model = make().fit(u[:300], y[:300])
+    A = model.A_.copy()
+    model.update(100 * u[300:310], 100 * y[300:310])
+    assert model.frozen_ and model.freeze_reason_.startswith("outlier:")
+    assert np.array_equal(model.A_, A)
+    for i in range(310, 600, 10):
+        model.update(u[i:i + 10], y[i:i + 10])
+    # The burst did not send the model away (unguarded, the ELM's diag(A) reaches ~3-30).
+    assert np.max(np.abs(np.diag(model.A_) - np.diag(A_TRUE))) < 0.3
+
+
+def test_misconfiguration_raises_at_construction():
+    with pytest.raises(ValueError, match="The 'regularisation' parameter of LeastSquares must"):
+        LeastSquares(regularisation=-1)
+    with pytest.raises(ValueError, match="The 'window' parameter of PredictionErrorSS must"):
+        PredictionErrorSS(window=1)
+    with pytest.raises(ValueError, match="The 'forgetting' parameter of RecursiveLeastSquares"):
+        RecursiveLeastSquares(forgetting=0.0)
+    with pytest.raises(ValueError, match="The 'outlier_threshold' parameter of "
+                                         "ExtremeLearningMachine"):
+        ExtremeLearningMachine(outlier_threshold=0.5)
+    # A window shorter than the regressors can never be identified from.
+    with pytest.raises(ValueError, match=r"The 'window' parameter of LeastSquares must be at "
+                                         r"least 8 samples"):
+        LeastSquares(window=5).check_dimensions(4, 3)
+    LeastSquares(window=8).check_dimensions(4, 3)

@@ -150,3 +150,36 @@ def test_elm_with_intercept_is_linearised_where_it_was_trained(three_area):
     trace = lfc.simulate(three_area, imc, dist, t_end=12.0)
     assert calls and all(c is not None and c[-1] == 1.0 and np.all(c[:-1] == 0) for c in calls)
     assert np.all(np.isfinite(trace.df))
+
+
+def test_identifier_errors_are_not_swallowed(three_area):
+    model = nominal_internal_model(three_area, TS)
+    # Misconfigured: refused when the IMC is built, before any simulation.
+    with pytest.raises(ValueError, match="The 'window' parameter of LeastSquares must be at "
+                                         "least 8 samples"):
+        IMC(pi(three_area), model, three_area.bias, identifier=LeastSquares(window=5))
+    with pytest.raises(ValueError, match="The 'warmup' parameter of IMC must collect at least"):
+        IMC(pi(three_area), model, three_area.bias, identifier=LeastSquares(), warmup=0.3)
+    with pytest.raises(ValueError, match="The 'measurement' parameter of IMC"):
+        IMC(pi(three_area), model, three_area.bias, measurement="mean")
+    with pytest.raises(TypeError, match="The 'identifier' parameter of IMC"):
+        IMC(pi(three_area), model, three_area.bias, identifier="ls")
+
+    # A ValueError that is not "data too poor" is a bug: it propagates.
+    class Broken(LeastSquares):
+        def _update(self, u_new, y_new):
+            raise ValueError("a bug in the identifier")
+
+    imc = IMC(pi(three_area), model, three_area.bias, identifier=Broken(), warmup=2.0)
+    dist = lfc.disturbance.step([0.2] * 3) + lfc.disturbance.noise(0.1, seed=5, n_areas=3)
+    with pytest.raises(ValueError, match="a bug in the identifier"):
+        lfc.simulate(three_area, imc, dist, t_end=5.0)
+
+
+def test_first_update_time_is_when_the_first_update_happens(three_area):
+    dist = lfc.disturbance.step([0.2] * 3) + lfc.disturbance.noise(0.1, seed=6, n_areas=3)
+    for warmup in (0.8, 2.0, 2.35):
+        imc = IMC(pi(three_area), nominal_internal_model(three_area, TS), three_area.bias,
+                  identifier=LeastSquares(), warmup=warmup)
+        lfc.simulate(three_area, imc, dist, t_end=4.0)
+        assert imc.model_updates_[0].t == pytest.approx(imc.first_update_time())

@@ -254,18 +254,29 @@ class PredictionErrorSS(Identifier):
         theta1 = res.x
         loss1 = self._loss(theta1, u, y) if np.all(np.isfinite(theta1)) else np.inf
         accepted = bool(np.isfinite(loss1) and loss1 <= loss0 and self._stable(theta1))
-        self.initial_loss_ = loss0
+        with np.errstate(over="ignore"):
+            self.initial_loss_ = float(loss0 * np.float64(self._y_unit) ** 2)  # data units
         self.optimised_ = accepted
         return (theta1, loss1) if accepted else (theta0, loss0)
 
+    def _set_units(self, u, y):
+        """One scale for all inputs and one for all outputs, from the fit data: the
+        optimiser works on data of unit amplitude (its cost of 1e200 data would overflow)."""
+        self._u_unit = float(np.max(np.abs(u))) or 1.0
+        self._y_unit = float(np.max(np.abs(y))) or 1.0
+
     def _set_model(self, theta, loss, y0):
+        """Store θ (of the unit-scaled data) and the model in the data's units."""
         A, B, K, x0 = self._unpack_batch(theta[None, :])
+        ratio = self._y_unit / self._u_unit
         self.theta_ = theta.copy()
-        self.A_, self.B_, self.K_ = A[0], B[0], K[0]
-        self.x0_ = self._default_x0(y0) if x0 is None else x0[0].copy()
+        self.A_, self.B_, self.K_ = A[0], B[0] * ratio, K[0]
+        self.x0_ = (self._default_x0(y0 / self._y_unit) if x0 is None
+                    else x0[0].copy()) * self._y_unit
         self.C_ = self._C()
         self.D_ = np.zeros((self.n_outputs_, self.n_inputs_))
-        self.loss_ = loss
+        with np.errstate(over="ignore"):
+            self.loss_ = float(loss * np.float64(self._y_unit) ** 2)
         self.stable_ = _spectral_radius(self.A_) < 1.0
 
     # ------------------------------------------------------------------ fit / update
@@ -274,7 +285,9 @@ class PredictionErrorSS(Identifier):
         cond = equilibrated_condition(phi)
         if cond > self.max_condition:
             self._raise_poor(cond)
-        theta, loss = self._optimise(self._arx_init(u, y), u, y, int(self.max_nfev))
+        self._set_units(u, y)
+        us, ys = u / self._u_unit, y / self._y_unit
+        theta, loss = self._optimise(self._arx_init(us, ys), us, ys, int(self.max_nfev))
         self._set_model(theta, loss, y[0])
         self.excitation_ = cond
         if not self.stable_:
@@ -295,13 +308,14 @@ class PredictionErrorSS(Identifier):
         cond = equilibrated_condition(phi)  # the rows the refit uses: the whole window
         if cond > self.max_condition:
             return self._freeze(cond, self._poor_reason(cond, f"the {len(phi)} rows the fit uses"))
+        u, y = u / self._u_unit, y / self._y_unit
         warm = self.theta_.copy()
         if self.estimate_initial_state:
             warm[-self.n_states_:] = self._default_x0(y[0])  # x̂[0] of the new window
         arx = self._arx_init(u, y)
         theta0 = warm if self._loss(warm, u, y) <= self._loss(arx, u, y) else arx
         theta, loss = self._optimise(theta0, u, y, int(self.max_nfev_update))
-        self._set_model(theta, loss, y[0])
+        self._set_model(theta, loss, y[0] * self._y_unit)
         return self._adapted(cond)
 
     # ------------------------------------------------------------------ predictor API
