@@ -88,6 +88,7 @@ The three-area system of the case studies (thesis Table 3.1):
 #include "sections/ch4_pem.typ"
 #include "sections/ch4_elm.typ"
 #include "sections/ch4_kalman.typ"
+#include "sections/ch4_adaptation.typ"
 
 = Claims and verdicts
 
