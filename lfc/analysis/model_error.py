@@ -132,9 +132,9 @@ def identification_data(trace, sample_time: float, *, model_input: str = "net_po
     Inputs: the net power ΔP = ΔPm − ΔPtie of each area's swing equation (eq. 4.32) or the
     control ΔPc; outputs: Δf sampled at the controller instants. With
     ``measurement="interval_mean"`` row k's input is the mean of ΔP over
-    [t_k, t_k+1] (:func:`lfc.sim.interval_mean`; the last row, whose interval is not in the
-    trace, is dropped), with ``"sample"`` its value at t_k. ΔPc is held over each sample,
-    so both give the same control input.
+    [t_k, t_k+1] (:func:`lfc.sim.interval_mean`; the last sample, whose interval is not in
+    the trace, is dropped), with ``"sample"`` its value at t_k (every sample). ΔPc is held
+    over each sample, so its sample is exact.
 
     Parameters
     ----------
@@ -163,14 +163,14 @@ def identification_data(trace, sample_time: float, *, model_input: str = "net_po
         raise ValueError("The 'measurement' parameter of identification_data must be "
                          f"'interval_mean' or 'sample'. Got {measurement!r} instead.")
     k = int(round(ratio))
-    n = (len(trace.t) - 1) // k                         # complete intervals
     signal = trace.u if model_input == "control" else trace.dPm - trace.dPtie
-    y = trace.df[:n * k:k].copy()
     if measurement == "sample" or model_input == "control":
-        u = signal[:n * k:k].copy()
+        u, y = signal[::k].copy(), trace.df[::k].copy()
     else:
-        u = interval_mean(signal[:n * k + 1].reshape(-1, *signal.shape[1:])[
-            np.arange(n)[:, None] * k + np.arange(k + 1)].transpose(1, 0, 2))
+        n = (len(trace.t) - 1) // k                     # complete intervals only
+        idx = np.arange(n)[:, None] * k + np.arange(k + 1)
+        u = interval_mean(signal[idx].transpose(1, 0, 2))
+        y = trace.df[:n * k:k].copy()
     if intercept:
         u = np.hstack([u, np.ones((len(u), 1))])
     return u, y

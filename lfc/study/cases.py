@@ -19,6 +19,7 @@ import numpy as np
 from ..sim import disturbance as ld
 from ..analysis import metrics
 from ..analysis.closed_loop import closed_loop_radius
+from ..analysis.model_error import identification_data as _identification_data
 from ..control.imc import IMC, net_power, nominal_internal_model, swing_parameters
 from ..control.mpc import discretise_area_models
 from .experiments import (ExperimentFileError, _check_controller, _check_table, _INT1, _NONNEG,
@@ -184,15 +185,21 @@ def swing_redesign(system):
             return "non-physical: a diagonal of A outside (0, 1) or of B <= 0"
         inertia_2h, damping = params
         updated = system.with_areas(inertia_2h=list(inertia_2h), damping=list(damping))
-        previous = controller.models_
-        controller.set_models(discretise_area_models(updated, controller.sample_time))
         # Safety: never deploy a design that does not stabilise the nominal plant.
-        radius = closed_loop_radius(system, controller)
-        if radius >= 1.0 - 1e-9:
-            controller.set_models(previous)
-            return f"unsafe: closed-loop radius {radius:.4g} on the nominal plant"
-        return True
+        return _deploy_if_stabilising(controller, updated, system, "nominal")
     return redesign
+
+
+def _deploy_if_stabilising(controller, design_system, check_system, label):
+    """Rebuild the MPC's area models from ``design_system``; keep the previous design (and
+    return why) unless the new one stabilises ``check_system``."""
+    previous = controller.models_
+    controller.set_models(discretise_area_models(design_system, controller.sample_time))
+    radius = closed_loop_radius(check_system, controller)
+    if radius >= 1.0 - 1e-9:
+        controller.set_models(previous)
+        return f"unsafe: closed-loop radius {radius:.4g} on the {label} plant"
+    return True
 
 
 def area_redesign(system, identifier):
@@ -205,13 +212,7 @@ def area_redesign(system, identifier):
     def redesign(controller, model):
         values = identifier.parameters_
         updated = system.with_areas(**{k: list(v) for k, v in values.items()})
-        previous = controller.models_
-        controller.set_models(discretise_area_models(updated, controller.sample_time))
-        radius = closed_loop_radius(updated, controller)
-        if radius >= 1.0 - 1e-9:
-            controller.set_models(previous)
-            return f"unsafe: closed-loop radius {radius:.4g} on the identified plant"
-        return True
+        return _deploy_if_stabilising(controller, updated, updated, "identified")
     return redesign
 
 
@@ -382,17 +383,8 @@ def identification_data(trace, sample_time: float, *, intercept: bool = True):
     u : ndarray (n_samples, n_areas [+ 1])
     y : ndarray (n_samples, n_areas)
     """
-    dt = float(trace.metadata.get("dt", trace.t[1] - trace.t[0]))
-    ratio = sample_time / dt
-    if sample_time <= 0 or abs(ratio - round(ratio)) > 1e-9:
-        raise ValueError("The 'sample_time' parameter of identification_data must be a positive "
-                         f"multiple of the plant step {dt:g} s. Got {sample_time!r} instead.")
-    k = int(round(ratio))
-    u = net_power(trace.dPm, trace.dPtie)[::k]
-    y = trace.df[::k].copy()
-    if intercept:
-        u = np.hstack([u, np.ones((len(u), 1))])
-    return u, y
+    return _identification_data(trace, sample_time, model_input="net_power",
+                                measurement="sample", intercept=intercept)
 
 
 def held_out_fit(identifier, train, validate, sample_time: float, *, window: int | None = None,
