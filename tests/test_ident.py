@@ -628,3 +628,64 @@ def test_misconfiguration_raises_at_construction():
                                          r"least 8 samples"):
         LeastSquares(window=5).check_dimensions(4, 3)
     LeastSquares(window=8).check_dimensions(4, 3)
+
+
+# ----------------------------------------------------------------------------- grey box
+def _grey_box_data(true_system, n=200, seed=40):
+    """Open-loop ΔPc PRBS through the true system plus a constant load 0.05 pu in area 1."""
+    rng = np.random.default_rng(seed)
+    u = np.repeat(rng.choice([-0.1, 0.1], size=(n // 5 + 1, 3)), 5, axis=0)[:n]
+    A, Bc, Bl, _ = true_system.matrices()
+    sys_d = control.c2d(control.ss(A, np.hstack([Bc, Bl]), np.eye(12), 0), 0.1, method="zoh")
+    x = np.zeros(12)
+    y = np.zeros((n, 3))
+    load = np.array([0.05, 0.0, 0.0])
+    for k in range(n):
+        y[k] = x[2::4]
+        x = sys_d.A @ x + sys_d.B @ np.r_[u[k], load]
+    return np.hstack([u, np.ones((n, 1))]), y
+
+
+def test_grey_box_recovers_the_physical_parameters_and_the_true_map():
+    from lfc.ident import GreyBoxAreaModel
+    from lfc.model import load_system
+
+    nominal = load_system("data/systems/three_area.toml")
+    true = nominal.with_areas(governor_time_constant=[0.09, 0.05, 0.08],
+                              inertia_2h=list(1.1 * nominal.parameter("inertia_2h")))
+    u, y = _grey_box_data(true)
+    gb = GreyBoxAreaModel(system=nominal, sample_time=0.1, noise_model="none").fit(u, y)
+    for name in ("governor_time_constant", "inertia_2h", "damping", "droop"):
+        np.testing.assert_allclose(gb.parameters_[name], true.parameter(name), rtol=1e-5)
+    # The loads are determined up to the conserved Σ ΔPtie mode (a constant tie offset acts
+    # like a load), so only their total effect is checked: the prediction below.
+    # Independent reference: python-control's ZOH of the true system, ΔPc -> Δf.
+    A, Bc, _, _ = true.matrices()
+    C = np.zeros((3, 12))
+    C[np.arange(3), 4 * np.arange(3) + 2] = 1.0
+    ref = control.c2d(control.ss(A, Bc, C, 0), 0.1, method="zoh")
+    model = gb.to_state_space(0.1)
+    np.testing.assert_allclose(model.A, ref.A, atol=1e-6)
+    np.testing.assert_allclose(model.B[:, :3], ref.B, atol=1e-6)
+    assert gb.excitation_ < 1e4
+    # One-step predictions are aligned as for the other identifiers.
+    pred = gb.predict(u, y)
+    np.testing.assert_allclose(pred[:-1], y[1:], atol=1e-6)
+
+
+def test_grey_box_validation():
+    from lfc.ident import GreyBoxAreaModel
+    from lfc.model import load_system
+
+    nominal = load_system("data/systems/three_area.toml")
+    with pytest.raises(TypeError, match="The 'system' parameter of GreyBoxAreaModel"):
+        GreyBoxAreaModel(system="three_area", sample_time=0.1)
+    with pytest.raises(ValueError, match="The 'parameters' parameter of GreyBoxAreaModel"):
+        GreyBoxAreaModel(system=nominal, sample_time=0.1, parameters=("inertia",))
+    with pytest.raises(ValueError, match="The 'noise_model' parameter of GreyBoxAreaModel"):
+        GreyBoxAreaModel(system=nominal, sample_time=0.1, noise_model="white")
+    with pytest.raises(ValueError, match="The 'sample_time' parameter of GreyBoxAreaModel"):
+        GreyBoxAreaModel(system=nominal, sample_time=0.0)
+    gb = GreyBoxAreaModel(system=nominal, sample_time=0.1)
+    with pytest.raises(ValueError, match="at least 3 input columns"):
+        gb.fit(np.ones((100, 2)), np.ones((100, 3)))

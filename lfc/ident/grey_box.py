@@ -99,7 +99,10 @@ class GreyBoxAreaModel(Identifier):
     parameter_std_ : dict of str to ndarray (n_areas,)
         Asymptotic standard error of every identified parameter.
     load_ : ndarray (n_areas, n_extra)
-        Identified load per extra input column [pu] (ΔPL = load_ @ w).
+        Identified load per extra input column [pu] (ΔPL = load_ @ w). Together with
+        ``x0_`` it is unique only up to the conserved mode Σ ΔPtie of the interconnection
+        (a constant tie-line offset in the initial state acts on Δf like a load); the
+        least-squares solution of smallest norm is returned. The ΔPc map is unique.
     x0_ : ndarray (4 n_areas,)
         Initial state of the last fitted window.
     A_, B_, C_, D_ : ndarray
