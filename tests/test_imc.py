@@ -162,8 +162,6 @@ def test_identifier_errors_are_not_swallowed(three_area):
         IMC(pi(three_area), model, three_area.bias, identifier=LeastSquares(), warmup=0.3)
     with pytest.raises(ValueError, match="The 'measurement' parameter of IMC"):
         IMC(pi(three_area), model, three_area.bias, measurement="mean")
-    with pytest.raises(TypeError, match="The 'identifier' parameter of IMC"):
-        IMC(pi(three_area), model, three_area.bias, identifier="ls")
 
     # A ValueError that is not "data too poor" is a bug: it propagates.
     class Broken(LeastSquares):

@@ -74,7 +74,7 @@ import control
 import numpy as np
 
 from .._validation import check_positive
-from ..ident.base import Identifier, PoorExcitation
+from .._errors import PoorExcitation
 from ..sim.trace import Series
 from .base import Controller, Measurement
 
@@ -229,9 +229,6 @@ class IMC(Controller):
         self.measurement = measurement
         self._check_model(model)
         self.initial_model = model
-        if identifier is not None and not isinstance(identifier, Identifier):
-            raise TypeError("The 'identifier' parameter of IMC must be an lfc.ident.Identifier "
-                            f"or None. Got {type(identifier).__name__} instead.")
         self.identifier = identifier
         self.intercept = bool(intercept)
         self.update_period = check_positive(update_period, "update_period", "IMC")

@@ -46,6 +46,8 @@ import numbers
 import control
 import numpy as np
 
+from .._errors import PoorExcitation
+
 __all__ = ["Identifier", "NotFittedError", "PoorExcitation", "equilibrated_condition",
            "gram_condition", "nrmse_fit_percent"]
 
@@ -54,12 +56,6 @@ class NotFittedError(ValueError, AttributeError):
     """Raised when a method needing a fitted model is called before :meth:`Identifier.fit`."""
 
 
-class PoorExcitation(ValueError):
-    """The data are too poor to identify from (excitation measure above ``max_condition``).
-
-    The only error an online user (the adaptive IMC) may treat as "freeze this update";
-    every other ``ValueError`` is a bug or a misconfiguration and must propagate.
-    """
 
 
 def equilibrated_condition(phi):
