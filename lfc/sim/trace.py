@@ -13,6 +13,7 @@ from typing import Any
 
 import numpy as np
 
+from .._validation import require
 from .signals import SIGNALS
 
 __all__ = ["Trace", "Series", "SIGNALS"]
@@ -41,13 +42,11 @@ class Series:
     def __post_init__(self):
         self.t = np.asarray(self.t, dtype=float).reshape(-1)
         self.values = np.asarray(self.values, dtype=float).reshape(len(self.t), -1)
-        if len(self.labels) != self.values.shape[1]:
-            raise ValueError(
-                f"Series has {self.values.shape[1]} channels but {len(self.labels)} labels"
-            )
+        require(len(self.labels) == self.values.shape[1], "labels", "Series",
+                f"one label per channel ({self.values.shape[1]} channels)", self.labels)
 
 
-@dataclass
+@dataclass(repr=False)
 class Trace:
     """Signals of one simulation run: the states and outputs of (3.12)-(3.13) over time.
 
@@ -80,6 +79,18 @@ class Trace:
     def n_areas(self) -> int:
         """Number of areas."""
         return self.df.shape[1]
+
+    def __repr__(self) -> str:
+        """A one-line summary: areas, steps, time span, controller, extras; no arrays."""
+        t = np.asarray(self.t)
+        span = f"t = {t[0]:g}..{t[-1]:g} s" if t.size else "empty"
+        controller = self.metadata.get("controller", "?")
+        text = (f"Trace({self.n_areas} areas, {t.size} steps, {span}, "
+                f"controller={str(controller)!r}")
+        if self.extras:
+            text += f", extras={sorted(self.extras)}"
+        text = " ".join((text + ")").split())
+        return text if len(text) <= 200 else text[:196] + "...)"
 
     def signal(self, name: str) -> np.ndarray:
         """The per-area signal ``name`` (one of :data:`SIGNALS`), shape (n_steps, n_areas)."""
