@@ -40,6 +40,7 @@ from __future__ import annotations
 import warnings
 
 import numpy as np
+from numba import njit
 from scipy.optimize import least_squares
 
 from .base import Identifier, _check_int, equilibrated_condition
@@ -55,6 +56,34 @@ def _arx_lag_regressor(u, y, m):
     ys = [y[m - 1 - i: n - 1 - i] for i in range(m)]
     us = [u[m - 1 - i: n - 1 - i] for i in range(m)]
     return np.hstack(ys + us), y[m:]
+
+
+@njit(cache=True)
+def _predictor_outputs(F, Gw, X0, ny):
+    """ŷ[k+1] = C x̂[k+1] with x̂[k+1] = F x̂[k] + Gw[k] for a batch of predictors (compiled).
+
+    F (P, n, n) = A − K C, Gw (N, P, n) = B u[k] + K y[k], X0 (P, n) = x̂[0]; returns
+    (N − 1, P, ny). The recursion of eq. (4.38)'s predictor; compiled because it runs for
+    every residual and every finite-difference column (hundreds of times per update).
+    Overflow gives inf (no exception), handled by the caller.
+    """
+    n_next = Gw.shape[0] - 1
+    P, n = X0.shape
+    out = np.empty((n_next, P, ny))
+    X = X0.copy()
+    tmp = np.empty(n)
+    for k in range(n_next):
+        for p in range(P):
+            for i in range(n):
+                acc = Gw[k, p, i]
+                for j in range(n):
+                    acc += F[p, i, j] * X[p, j]
+                tmp[i] = acc
+            for i in range(n):
+                X[p, i] = tmp[i]
+            for i in range(ny):
+                out[k, p, i] = tmp[i]
+    return out
 
 
 def _spectral_radius(M):
@@ -197,12 +226,10 @@ class PredictionErrorSS(Identifier):
         Gw = np.einsum("pij,kj->kpi", G, w)  # (N, P, n): B u[k] + K y[k]
         X = np.broadcast_to(self._default_x0(y[0]), (P, self.n_states_)).copy() \
             if x0 is None else x0.copy()
-        n_steps = y.shape[0]
-        Yhat = np.empty((n_steps - 1, P, ny))
+        # x̂[k+1] = (A - K C) x̂[k] + B u[k] + K y[k],  ŷ[k+1] = C x̂[k+1]
+        Yhat = _predictor_outputs(np.ascontiguousarray(F), np.ascontiguousarray(Gw),
+                                  np.ascontiguousarray(X), ny)
         with np.errstate(all="ignore"):
-            for k in range(n_steps - 1):
-                X = np.einsum("pij,pj->pi", F, X) + Gw[k]  # x̂[k+1] = (A-KC) x̂ + B u + K y
-                Yhat[k] = X[:, :ny]  # ŷ[k+1] = C x̂[k+1]
             E = y[1:, None, :] - Yhat  # e[k+1] = y[k+1] - ŷ[k+1]
         # The overflow guard is relative to the data, so that data of 1e200 are not clipped.
         big = _BIG * max(1.0, float(np.max(np.abs(y))))
