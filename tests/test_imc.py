@@ -58,16 +58,30 @@ def test_case_iii_mismatch_is_applied_to_the_plant_only(three_area):
     assert np.max(np.abs(trace.df - exact.df)) > 1e-4
 
 
-def test_adaptive_least_squares_updates_every_second(three_area):
+@pytest.mark.parametrize("measurement", ["interval_mean", "sample"])
+def test_adaptive_least_squares_updates_every_second(three_area, measurement):
     dist = lfc.disturbance.step([0.2] * 3, t0=1.0) + lfc.disturbance.noise(0.1, seed=1, n_areas=3)
     imc = IMC(pi(three_area), nominal_internal_model(three_area, TS), three_area.bias,
               identifier=LeastSquares(window=300), update_period=1.0, warmup=5.0,
-              filter_time_constant=0.5)
+              filter_time_constant=0.5, measurement=measurement)
     trace = lfc.simulate(three_area, imc, dist, t_end=30.0)
-    times = [e[0] for e in imc.model_updates_]
+    times = [e.t for e in imc.model_updates_]
     np.testing.assert_allclose(np.diff(times), 1.0, atol=1e-9)
     assert times[0] >= 5.0 - 1e-9
-    assert not all(e[3] for e in imc.model_updates_)       # some updates were accepted
+    # Every re-identification has a decision, and the counts add up.
+    counts = imc.adaptation_counts()
+    assert counts["updates"] == len(times) == counts["accepted"] + counts["frozen"] + \
+        counts["unstable"]
+    for e in imc.model_updates_:
+        assert e.frozen == (e.decision != "accepted")
+        if e.decision == "unstable":
+            assert float(e.reason.split("radius ")[1].split(" ")[0]) >= 1.0
+        if e.decision == "frozen":
+            assert e.reason
+    assert len(imc.models_) == counts["accepted"] + 1
+    decisions = trace.extras["model/decisions"]
+    np.testing.assert_array_equal(decisions.values[-1, :3],
+                                  [counts["accepted"], counts["frozen"], counts["unstable"]])
     assert imc.model.nstates == 3                          # first-order MIMO model (4.33)
     assert np.all(np.isfinite(trace.df)) and "model/parameters" in trace.extras
     fit = trace.extras["model/fit"].values
@@ -81,7 +95,9 @@ def test_no_excitation_freezes_and_keeps_the_initial_model(three_area):
               update_period=1.0, warmup=2.0, filter_time_constant=0.5)
     trace = lfc.simulate(three_area, imc, None, t_end=10.0)
     assert imc.model is model
-    assert all(e[3] for e in imc.model_updates_)
+    assert all(e.frozen for e in imc.model_updates_)
+    assert all(e.decision == "frozen" and e.reason.startswith("data too poor")
+               for e in imc.model_updates_)
     assert np.all(np.isfinite(trace.u)) and np.all(trace.u == 0)
 
 
@@ -134,3 +150,34 @@ def test_elm_with_intercept_is_linearised_where_it_was_trained(three_area):
     trace = lfc.simulate(three_area, imc, dist, t_end=12.0)
     assert calls and all(c is not None and c[-1] == 1.0 and np.all(c[:-1] == 0) for c in calls)
     assert np.all(np.isfinite(trace.df))
+
+
+def test_identifier_errors_are_not_swallowed(three_area):
+    model = nominal_internal_model(three_area, TS)
+    # Misconfigured: refused when the IMC is built, before any simulation.
+    with pytest.raises(ValueError, match="The 'window' parameter of LeastSquares must be at "
+                                         "least 8 samples"):
+        IMC(pi(three_area), model, three_area.bias, identifier=LeastSquares(window=5))
+    with pytest.raises(ValueError, match="The 'warmup' parameter of IMC must collect at least"):
+        IMC(pi(three_area), model, three_area.bias, identifier=LeastSquares(), warmup=0.3)
+    with pytest.raises(ValueError, match="The 'measurement' parameter of IMC"):
+        IMC(pi(three_area), model, three_area.bias, measurement="mean")
+
+    # A ValueError that is not "data too poor" is a bug: it propagates.
+    class Broken(LeastSquares):
+        def _update(self, u_new, y_new):
+            raise ValueError("a bug in the identifier")
+
+    imc = IMC(pi(three_area), model, three_area.bias, identifier=Broken(), warmup=2.0)
+    dist = lfc.disturbance.step([0.2] * 3) + lfc.disturbance.noise(0.1, seed=5, n_areas=3)
+    with pytest.raises(ValueError, match="a bug in the identifier"):
+        lfc.simulate(three_area, imc, dist, t_end=5.0)
+
+
+def test_first_update_time_is_when_the_first_update_happens(three_area):
+    dist = lfc.disturbance.step([0.2] * 3) + lfc.disturbance.noise(0.1, seed=6, n_areas=3)
+    for warmup in (0.8, 2.0, 2.35):
+        imc = IMC(pi(three_area), nominal_internal_model(three_area, TS), three_area.bias,
+                  identifier=LeastSquares(), warmup=warmup)
+        lfc.simulate(three_area, imc, dist, t_end=4.0)
+        assert imc.model_updates_[0].t == pytest.approx(imc.first_update_time())

@@ -97,7 +97,7 @@ def test_model_updates_by_name_and_diagonals(study, three_area):
     trace = run_case(study, three_area, "pem_I", imc, seed=0, t_end=8.0)
     updates = model_updates(imc)
     assert updates and all(isinstance(u, ModelUpdate) for u in updates)
-    assert [u.t for u in updates] == [e[0] for e in imc.model_updates_]
+    assert [u.t for u in updates] == [e.t for e in imc.model_updates_]
     assert accepted_fraction(imc) == sum(not u.frozen for u in updates) / len(updates)
     assert accepted_fraction(imc) > 0      # a valid configuration adapts
     t, a, b = internal_model_diagonals(trace.extras["model/parameters"], 3)

@@ -13,13 +13,13 @@ from ..analysis.closed_loop import closed_loop_radius
 from ..control import MPC, PI, Constraints, LaguerreMPC
 from ..control.imc import IMC, nominal_internal_model, swing_parameters
 from ..control.mpc import discretise_area_models
-from ..ident import (ExtremeLearningMachine, KalmanIdentifier, LeastSquares, PredictionErrorSS,
-                     RecursiveLeastSquares)
+from ..ident import (ExtremeLearningMachine, GreyBoxAreaModel, KalmanIdentifier, LeastSquares,
+                     PredictionErrorSS, RecursiveLeastSquares)
 from .._validation import validate_file
 from .config import ExperimentFileError
 
 __all__ = ["IDENTIFIERS", "CONTROLLERS", "build_controller", "build_identifier", "build_imc",
-           "swing_redesign", "controller_factory", "SCENARIOS"]
+           "swing_redesign", "area_redesign", "controller_factory", "SCENARIOS"]
 
 #: Identifier class of each ``kind`` of an ``[identifiers.NAME]`` table.
 IDENTIFIERS = {
@@ -28,6 +28,7 @@ IDENTIFIERS = {
     "pem": PredictionErrorSS,
     "elm": ExtremeLearningMachine,
     "kalman": KalmanIdentifier,
+    "grey_box": GreyBoxAreaModel,
 }
 #: Controller class of each ``kind`` of a ``[controllers.NAME]`` table.
 CONTROLLERS = {"pi": PI, "mpc": MPC, "laguerre": LaguerreMPC}
@@ -62,10 +63,13 @@ def build_controller(system, file, name: str, **overrides):
         raise ExperimentFileError(f"{file.path}: controllers.{name}: {exc}") from None
 
 
-def build_identifier(study, name: str, *, seed_offset: int = 0, **overrides):
+def build_identifier(study, name: str, *, seed_offset: int = 0, system=None,
+                     sample_time: float | None = None, **overrides):
     """An unfitted identifier from table ``[identifiers.NAME]`` of a study file.
 
     ``seed_offset`` shifts an ELM's seed so that each simulation seed draws its own network;
+    the grey-box model (``kind = "grey_box"``) also needs the nominal ``system`` and the
+    ``sample_time`` of its data;
     ``overrides`` replace fields (e.g. ``n_hidden`` for the model-size table) and are
     validated by the same schema as the file, so a misconfigured identifier raises here and
     never reaches the IMC (which would record every update as frozen).
@@ -74,6 +78,11 @@ def build_identifier(study, name: str, *, seed_offset: int = 0, **overrides):
     params = spec.options()
     if spec.kind == "elm":
         params["seed"] = params.get("seed", 0) + seed_offset
+    if spec.kind == "grey_box":
+        if system is None or sample_time is None:
+            raise ValueError(f"{study.path}: identifiers.{name}: a grey-box identifier needs "
+                             f"the 'system' and 'sample_time' parameters of build_identifier")
+        params.update(system=system, sample_time=sample_time)
     try:
         return IDENTIFIERS[spec.kind](**params)
     except (TypeError, ValueError) as exc:
@@ -96,20 +105,42 @@ def swing_redesign(system):
     (:func:`lfc.control.imc.swing_parameters`); the area models (3.14)-(3.17) are rebuilt with
     them (governor, turbine and ties nominal) and the MPC gains recomputed by ``set_models``.
     A non-physical identification, or a design that does not stabilise the nominal plant,
-    keeps the current design.
+    keeps the current design; the redesign then returns the reason.
     """
     def redesign(controller, model):
         params = swing_parameters(model)
         if params is None:
-            return False
+            return "non-physical: a diagonal of A outside (0, 1) or of B <= 0"
         inertia_2h, damping = params
         updated = system.with_areas(inertia_2h=list(inertia_2h), damping=list(damping))
-        previous = controller.models_
-        controller.set_models(discretise_area_models(updated, controller.sample_time))
-        if closed_loop_radius(system, controller) >= 1.0 - 1e-9:
-            controller.set_models(previous)
-            return False
-        return True
+        # Safety: never deploy a design that does not stabilise the nominal plant.
+        return _deploy_if_stabilising(controller, updated, system, "nominal")
+    return redesign
+
+
+def _deploy_if_stabilising(controller, design_system, check_system, label):
+    """Rebuild the MPC's area models from ``design_system``; keep the previous design (and
+    return why) unless the new one stabilises ``check_system``."""
+    previous = controller.models_
+    controller.set_models(discretise_area_models(design_system, controller.sample_time))
+    radius = closed_loop_radius(check_system, controller)
+    if radius >= 1.0 - 1e-9:
+        controller.set_models(previous)
+        return f"unsafe: closed-loop radius {radius:.4g} on the {label} plant"
+    return True
+
+
+def area_redesign(system, identifier):
+    """Scenario 2 for the grey-box model: rebuild the inner MPC from every area parameter
+    the identifier estimated (2H, D, R, Tg, Tt, :class:`lfc.ident.GreyBoxAreaModel`).
+
+    The design is deployed only when it stabilises the identified plant (the best knowledge
+    of the plant at that time); otherwise the current design is kept.
+    """
+    def redesign(controller, model):
+        values = identifier.parameters_
+        updated = system.with_areas(**{k: list(v) for k, v in values.items()})
+        return _deploy_if_stabilising(controller, updated, updated, "identified")
     return redesign
 
 
@@ -140,13 +171,18 @@ def build_imc(study, system, controller_name: str, identifier_name: str | None, 
     model = nominal_internal_model(system, inner.sample_time, options.model_input)
     identifier, intercept = None, options.intercept
     if identifier_name is not None:
-        identifier = build_identifier(study, identifier_name, seed_offset=seed)
+        identifier = build_identifier(study, identifier_name, seed_offset=seed, system=system,
+                                      sample_time=inner.sample_time)
         intercept = intercept and study.uses_intercept(identifier_name)
+    redesign = None
+    if scenario == "adaptive":
+        redesign = (area_redesign(system, identifier) if isinstance(identifier, GreyBoxAreaModel)
+                    else swing_redesign(system))
     return IMC(inner, model, system.bias, model_input=options.model_input,
                identifier=identifier, intercept=intercept,
                update_period=options.update_period, warmup=options.warmup,
                filter_time_constant=options.filter_time_constant,
-               redesign=swing_redesign(system) if scenario == "adaptive" else None)
+               redesign=redesign, measurement=options.measurement)
 
 
 def controller_factory(study, system, controller_name: str, identifier_name: str | None = None,
