@@ -34,6 +34,7 @@ import itertools
 import json
 import logging
 import os
+import signal
 import sys
 import time
 from dataclasses import dataclass, field
@@ -46,17 +47,20 @@ import numpy as np
 from .._validation import ParameterFileError, read_toml, validate_file
 from ..analysis.stats import paired_difference, verdict
 from ..model import load_system
+from ..sim.plant import SimulationDiverged
 from .artefacts import read_csv
 from .cases import build_imc, case_seeds, load_study, response_metrics, run_case
 from .experiments import build_controller
 from .oracle import cell_bound, claim_bound, oracle_imc, oracle_mpc
 
-__all__ = ["SweepFileError", "load_sweep", "Interpretation", "Plan", "plan", "run_one",
+__all__ = ["MODES", "SweepFileError", "load_sweep", "Interpretation", "Plan", "plan", "run_one",
            "run_key", "source_hash", "run_sweep", "SweepResult", "published_cells",
            "claim_verdicts", "oracle_cells", "claims_overview", "SCHEDULER_ENV", "main"]
 
 #: Environment variable holding the address of an existing Dask scheduler.
 SCHEDULER_ENV = "LFC_DASK_SCHEDULER"
+#: Sweep modes of :func:`plan`.
+MODES = ("default", "fast", "full", "factorial")
 #: File name of the cache table inside the cache directory.
 CACHE_FILE = "ch4_sweep.parquet"
 _METRIC_COLUMNS = ("df_overshoot", "df_decay_ratio", "df_std", "dPm_overshoot",
@@ -316,13 +320,13 @@ def _interpretations(spec, group, mode) -> list:
     first = spec["study"]["simulation"].get("first_seed", 0)
     fast = mode == "fast"
     n_primary = spec["fast"]["seeds"] if fast else spec["sweep"]["seeds"]
-    n_other = n_primary if mode in ("fast", "full") else spec["sweep"]["seeds_per_interpretation"]
+    n_other = (spec["sweep"]["seeds_per_interpretation"] if mode == "default" else n_primary)
     seeds = lambda n: tuple(range(first, first + n))
     primary = _primary_settings(spec, group)
     primary["_principle"] = "the primary choices of the study file"
     out = [Interpretation(group, "primary", (), seeds(n_primary), None, primary)]
     axes = spec["fast"]["axes"] if fast else list(spec["axes"])
-    if mode == "full":
+    if mode == "factorial":
         options = []
         for axis_name in spec["axes"]:
             values = [v for v, e in spec["axes"][axis_name]["values"].items()]
@@ -405,11 +409,12 @@ def plan(sweep: dict, mode: str = "default", code_hash: str | None = None) -> Pl
     ----------
     sweep : dict
         :func:`load_sweep`.
-    mode : {"default", "fast", "full"}
+    mode : {"default", "fast", "full", "factorial"}
         ``"default"``: the primary choices and every axis value varied alone (hinge axes with
         the primary's seeds, the others with ``seeds_per_interpretation``); ``"fast"``: the
-        ``[fast]`` subset on short runs; ``"full"``: the full factorial of all axes, every
-        interpretation with the primary's seeds.
+        ``[fast]`` subset on short runs; ``"full"``: every axis value varied alone with the
+        primary's seeds; ``"factorial"``: every combination of axis values, each with the
+        primary's seeds (for a cluster).
     code_hash : str, optional
         :func:`source_hash` (computed when omitted).
 
@@ -418,8 +423,8 @@ def plan(sweep: dict, mode: str = "default", code_hash: str | None = None) -> Pl
     Plan
         Interpretations that need a missing option are listed but get no runs.
     """
-    if mode not in ("default", "fast", "full"):
-        raise ValueError(f"The 'mode' parameter of plan must be 'default', 'fast' or 'full'. "
+    if mode not in MODES:
+        raise ValueError(f"The 'mode' parameter of plan must be one of {MODES}. "
                          f"Got {mode!r} instead.")
     code_hash = code_hash or source_hash()
     study = sweep["study"]
@@ -494,7 +499,8 @@ def run_one(run: dict) -> list[tuple[str, int, float]]:
     -------
     list of (metric, area, value)
         The columns of Tables 4.1-4.5 (:func:`lfc.study.cases.response_metrics`) per area
-        (1-based) and, for the IMC, the adaptation counts (area 0): ``updates`` (all
+        (1-based), ``diverged`` (area 0: 1 when the closed loop diverged, then no other
+        metric) and, for the IMC, the adaptation counts (area 0): ``updates`` (all
         re-identifications), ``updates_frozen`` and ``redesigns`` (deployed).
     """
     study, system = _load(run["study"], run["system"])
@@ -514,9 +520,15 @@ def run_one(run: dict) -> list[tuple[str, int, float]]:
         controller = build_imc(study, system, name, ident, scenario=run["scenario"], seed=seed)
     else:
         raise ValueError(f"run_one: unknown role {role!r}")
-    trace = run_case(study, system, case, controller, seed=seed, t_end=run["t_end"])
-    metrics = response_metrics(trace, study["cases"][case]["step"])
-    rows = [(metric, area + 1, float(values[area]))
+    try:
+        trace = run_case(study, system, case, controller, seed=seed, t_end=run["t_end"])
+    except SimulationDiverged:
+        # The closed loop went unstable: recorded as an outcome, not as missing metrics.
+        rows = [("diverged", 0, 1.0)]
+    else:
+        metrics = response_metrics(trace, study["cases"][case]["step"])
+        rows = [("diverged", 0, 0.0)] + [
+            (metric, area + 1, float(values[area]))
             for metric, values in sorted(metrics.items()) for area in range(len(values))]
     if role == "imc":
         updates = controller.model_updates_
@@ -656,7 +668,10 @@ def run_sweep(the_plan: Plan, cache_dir, *, scheduler: str | None = None,
     cache = _Cache(cache_dir, the_plan.code_hash)
     if force:
         cache.drop(the_plan.runs)
-    todo = [k for k in sorted(the_plan.runs) if k not in cache]
+    # The slowest runs (identifiers with an iterative fit) first, for load balance; the
+    # order never changes a result.
+    todo = sorted((k for k in the_plan.runs if k not in cache),
+                  key=lambda k: (_cost_rank(the_plan.runs[k]), k))
     cached = len(the_plan.runs) - len(todo)
     address = scheduler if scheduler else os.environ.get(SCHEDULER_ENV, "")
     bar = tqdm(total=len(todo), desc="sweep runs", unit="run", file=sys.stderr,
@@ -702,6 +717,12 @@ def run_sweep(the_plan: Plan, cache_dir, *, scheduler: str | None = None,
             cluster.close()
     return SweepResult(cache.frame(the_plan.runs), len(todo), cached,
                        time.perf_counter() - start, label)
+
+
+def _cost_rank(run: dict) -> int:
+    if run["role"] != "imc":
+        return 3
+    return {"pem": 0, "least_squares": 1}.get(run["identifier_spec"]["kind"], 2)
 
 
 def _guarded(run: Callable, spec: dict):
@@ -772,15 +793,16 @@ def claim_verdicts(the_plan: Plan, result: SweepResult) -> list[dict]:
     Each cell is the paired 95 % t-interval of IMC − MPC over the interpretation's seeds
     (same seeds, same noise model for both), decided by :func:`lfc.analysis.stats.verdict`;
     a cell whose metric is undefined for some seed (e.g. no second peak for the decay
-    ratio) is "not testable". A claim is confirmed when at least ``at_least`` (default all)
+    ratio) is "not testable"; a cell where the IMC diverged for some seed is not confirmed
+    (counted in ``diverged``). A claim is confirmed when at least ``at_least`` (default all)
     cells are confirmed. Interpretations that need a missing option are returned as
     "not run: requires ...".
 
     Returns
     -------
     list of dict
-        ``claim, interpretation, axis_values, principle, seeds, confirmed, cells,
-        not_testable, verdict, mean_difference_min, mean_difference_max``.
+        ``claim, interpretation, principle, seeds, confirmed, cells, not_testable,
+        diverged, verdict, mean_difference_min, mean_difference_max``.
     """
     values = result.values()
     out = []
@@ -794,27 +816,32 @@ def claim_verdicts(the_plan: Plan, result: SweepResult) -> list[dict]:
             row = {"claim": cname, "interpretation": inter.name, "principle": inter.principle,
                    "seeds": len(inter.seeds), "cells": len(cells)}
             if inter.requires:
-                out.append({**row, "confirmed": 0, "not_testable": 0,
+                out.append({**row, "confirmed": 0, "not_testable": 0, "diverged": 0,
                             "verdict": f"not run: requires {inter.requires}",
                             "mean_difference_min": np.nan, "mean_difference_max": np.nan})
                 continue
             sim = _canonical(inter.settings["simulation"])
-            ok = untestable = 0
+            ok = untestable = diverged = 0
             means = []
             for label, metric, area, sign in cells:
                 seeds = _case_seeds(the_plan, group, label, inter.seeds)
                 cand = _series(the_plan, values, the_plan.cells, group, inter.name, label,
                                seeds, metric, area)
+                lost = _series(the_plan, values, the_plan.cells, group, inter.name, label,
+                               seeds, "diverged", 0)
                 base = np.asarray([values[the_plan.baselines[group, sim, label, s]]
                                    .get((metric, area), np.nan) for s in seeds])
-                if cand is None or not (np.all(np.isfinite(cand)) and np.all(np.isfinite(base))):
+                if np.any(lost > 0):          # an unstable loop does not improve anything
+                    diverged += 1
+                    continue
+                if not (np.all(np.isfinite(cand)) and np.all(np.isfinite(base))):
                     untestable += 1
                     continue
                 diff = paired_difference(cand, base)
                 means.append(diff.mean)
                 ok += verdict(diff, sign) == "confirmed"
             out.append({**row, "confirmed": ok, "not_testable": untestable,
-                        "verdict": "confirmed" if ok >= need else "not confirmed",
+                        "diverged": diverged, "verdict": "confirmed" if ok >= need else "not confirmed",
                         "mean_difference_min": min(means) if means else np.nan,
                         "mean_difference_max": max(means) if means else np.nan})
     return out
@@ -941,10 +968,14 @@ def claims_overview(the_plan: Plan, result: SweepResult, published_dir) -> list[
 
 # -- command line (make sweep) ----------------------------------------------------------------
 
+def _interrupt(signum, frame):
+    raise KeyboardInterrupt(f"signal {signum}")
+
+
 def main(argv=None) -> int:
-    """``python -m lfc.study.sweep [--full] [--force] [--fast] [--cache DIR] [--scheduler
-    ADDR] [--workers N] [--sweep-file FILE]``: run the sweep into the cache and print the
-    claims overview."""
+    """``python -m lfc.study.sweep [--mode default|full|factorial|fast] [--force] [--cache
+    DIR] [--scheduler ADDR] [--workers N] [--sweep-file FILE]``: run the sweep into the
+    cache and print the claims overview."""
     import argparse
 
     root = Path(__file__).resolve().parents[2]
@@ -957,16 +988,18 @@ def main(argv=None) -> int:
                         help=f"Dask scheduler address (default ${SCHEDULER_ENV}, else a LocalCluster)")
     parser.add_argument("--workers", type=int, default=0, help="LocalCluster workers (0: all cores)")
     parser.add_argument("--force", action="store_true", help="recompute every run")
-    mode = parser.add_mutually_exclusive_group()
-    mode.add_argument("--full", action="store_true", help="the full factorial of all axes")
-    mode.add_argument("--fast", action="store_true", help="the fast-mode subset")
+    parser.add_argument("--mode", choices=MODES, default="default",
+                        help="default: reduced seeds off the primary; full: 20 seeds for every "
+                             "axis value; factorial: every combination; fast: the test subset")
     args = parser.parse_args(argv)
     try:
         sweep = load_sweep(args.sweep_file)
     except SweepFileError as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2
-    the_plan = plan(sweep, "full" if args.full else "fast" if args.fast else "default")
+    the_plan = plan(sweep, args.mode)
+    # `kill` (SIGTERM) stops the sweep like Ctrl-C: the finished runs are flushed to the cache.
+    signal.signal(signal.SIGTERM, _interrupt)
     print(f"== sweep: {len(the_plan.interpretations)} interpretations, "
           f"{len(the_plan.runs)} runs ({len(the_plan.not_run)} interpretations not run: "
           "they require missing options)")
