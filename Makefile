@@ -56,6 +56,16 @@ paper/paper.pdf: $(NB_STAMPS) $(PAPER_SOURCES) $(PUBLISHED) $(ENV_STAMP)
 	@echo "== paper: typst paper/paper.typ -> $@"
 	@$(PY) -m lfc._build pdf --paper paper/paper.typ --out $@
 
+# The chapter-4 interpretation sweep (lfc.study.sweep) on Dask, forced: every run of the mode
+# is recomputed into the Parquet cache build/sweep/ that `make paper` then reuses.
+# SWEEP_MODE=default|full|factorial (full: 20 seeds for every axis value; factorial: every
+# combination, for a cluster); LFC_DASK_SCHEDULER=tcp://host:8786 sends it to that scheduler.
+SWEEP_MODE ?= default
+.PHONY: sweep
+sweep: $(ENV_STAMP)
+	@echo "== sweep: mode $(SWEEP_MODE) -> $(BUILD)/sweep"
+	$(PY) -m lfc.study.sweep --force --mode $(SWEEP_MODE) --cache $(BUILD)/sweep
+
 test: $(ENV_STAMP)
 	@echo "== test: pytest"
 	$(PY) -m pytest -q

@@ -55,7 +55,8 @@ from .oracle import cell_bound, claim_bound, oracle_imc, oracle_mpc
 
 __all__ = ["MODES", "SweepFileError", "load_sweep", "Interpretation", "Plan", "plan", "run_one",
            "run_key", "source_hash", "run_sweep", "SweepResult", "published_cells",
-           "claim_verdicts", "oracle_cells", "claims_overview", "SCHEDULER_ENV", "main"]
+           "claim_verdicts", "oracle_cells", "claims_overview", "adaptation_counts",
+           "verdict_tables", "SCHEDULER_ENV", "main"]
 
 #: Environment variable holding the address of an existing Dask scheduler.
 SCHEDULER_ENV = "LFC_DASK_SCHEDULER"
@@ -964,6 +965,105 @@ def claims_overview(the_plan: Plan, result: SweepResult, published_dir) -> list[
             "verdict": final,
         })
     return out
+
+
+def adaptation_counts(the_plan: Plan, result: SweepResult) -> list[dict]:
+    """Adaptation of every interpretation and case, averaged over its runs.
+
+    Returns
+    -------
+    list of dict
+        ``group, interpretation, case, runs, updates, frozen, redesigns, diverged``: mean
+        re-identifications, frozen updates and deployed redesigns per run, and the number
+        of runs whose closed loop diverged.
+    """
+    values = result.values()
+    out = []
+    for inter in the_plan.interpretations:
+        if inter.requires:
+            continue
+        for label in the_plan.sweep["groups"][inter.group]["cases"]:
+            keys = [the_plan.cells[inter.group, inter.name, label, s]
+                    for s in _case_seeds(the_plan, inter.group, label, inter.seeds)]
+            get = lambda m: np.array([values[k].get((m, 0), 0.0) for k in keys])
+            out.append({"group": inter.group, "interpretation": inter.name, "case": label,
+                        "runs": len(keys), "updates": float(get("updates").mean()),
+                        "frozen": float(get("updates_frozen").mean()),
+                        "redesigns": float(get("redesigns").mean()),
+                        "diverged": int(get("diverged").sum())})
+    return out
+
+
+def verdict_tables(the_plan: Plan, result: SweepResult, published_dir) -> dict:
+    """The tables of the verdicts notebook, ready for :func:`lfc.study.artefacts.write_csv`.
+
+    Returns
+    -------
+    dict
+        file name -> ``(header, rows, comments)`` for ``claims_overview.csv`` (item 7: per
+        claim the primary verdict, the best interpretation, the oracle bound and the final
+        verdict), ``claim_interpretations.csv`` (every claim under every interpretation),
+        ``oracle_bounds.csv`` (every published cell of Tables 4.1, 4.2, 4.4, 4.5),
+        ``adaptation.csv`` and ``axes.csv`` (every axis value with its principle and status).
+    """
+    from .artefacts import format_interval
+
+    sweep = the_plan.sweep
+    seeds = {i.group: len(i.seeds) for i in the_plan.interpretations if i.name == "primary"}
+    dash = lambda x: "-" if x is None or (isinstance(x, float) and not np.isfinite(x)) else x
+    overview = claims_overview(the_plan, result, published_dir)
+    tables = {"claims_overview.csv": (
+        ["claim", "source", "primary verdict", "best interpretation", "interpretations run",
+         "not run (requires a missing option)", "oracle bound", "verdict"],
+        [[r["text"], r["source"], r["primary"], r["best"], r["interpretations_run"],
+          r["not_run"], r["oracle"], r["verdict"]] for r in overview],
+        [f"mode {the_plan.mode}; primary seeds {seeds}; verdicts: paired 95 % t-intervals "
+         "of IMC - MPC; oracle: lfc.study.oracle"])}
+    tables["claim_interpretations.csv"] = (
+        ["claim", "interpretation", "seeds", "confirmed cells", "cells", "not testable",
+         "diverged", "verdict", "mean diff min", "mean diff max"],
+        [[r["claim"], r["interpretation"], r["seeds"], r["confirmed"], r["cells"],
+          r["not_testable"], r["diverged"], r["verdict"], dash(r["mean_difference_min"]),
+          dash(r["mean_difference_max"])] for r in claim_verdicts(the_plan, result)],
+        ["mean diff: range over the claim's cells of the mean paired difference IMC - MPC"])
+    rows = []
+    for r in oracle_cells(the_plan, result, published_dir):
+        has = "oracle" in r
+        rows.append([r["group"], r["case"], r["metric"], r["area"], r["published_mpc"],
+                     r["published_imc"], 100 * r["published_improvement"] if has else "-",
+                     r.get("oracle", "-"),
+                     format_interval(r["oracle_change"], ".5f") if has else "-",
+                     100 * r["oracle_improvement"] if has else "-", r["bound"]])
+    tables["oracle_bounds.csv"] = (
+        ["group", "case", "metric", "area", "MPC pub.", "IMC pub.", "pub. improvement [%]",
+         "best oracle", "oracle - MPC [95% CI]", "oracle improvement [%]", "bound"],
+        rows,
+        ["improvement: in the published direction, as % of the MPC value (published: less "
+         f"the {sweep['oracle']['published_rounding']:g} rounding allowance; oracle: the "
+         "optimistic end of the paired 95 % interval over the primary seeds)"])
+    tables["adaptation.csv"] = (
+        ["group", "interpretation", "case", "runs", "updates per run", "frozen per run",
+         "redesigns per run", "diverged runs"],
+        [[r["group"], r["interpretation"], r["case"], r["runs"], r["updates"], r["frozen"],
+          r["redesigns"], r["diverged"]] for r in adaptation_counts(the_plan, result)],
+        ["frozen: the identifier judged the data unexciting, failed or gave an unstable model"])
+    status = {}
+    for inter in the_plan.interpretations:
+        for axis, value in inter.choices:
+            status.setdefault((axis, value), []).append(
+                f"not run: requires {inter.requires}" if inter.requires
+                else f"{inter.group}: {len(inter.seeds)} seeds")
+    axis_rows = []
+    for axis_name, axis in sweep["axes"].items():
+        for value_name, entry in axis["values"].items():
+            primary = [g for g in sweep["groups"] if _primary_value(sweep, axis_name, g) == value_name]
+            state = [f"primary of {', '.join(primary)}"] if primary else []
+            state += sorted(set(status.get((axis_name, value_name), [])))
+            axis_rows.append([axis_name, value_name, entry["principle"],
+                              "; ".join(state) or "not in this mode"])
+    tables["axes.csv"] = (["axis", "value", "principle", "status"], axis_rows,
+                          [f"from {Path(sweep['path']).name}"])
+    return tables
 
 
 # -- command line (make sweep) ----------------------------------------------------------------
