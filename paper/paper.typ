@@ -88,6 +88,7 @@ The three-area system of the case studies (thesis Table 3.1):
 #include "sections/ch4_pem.typ"
 #include "sections/ch4_elm.typ"
 #include "sections/ch4_kalman.typ"
+#include "sections/ch4_verdicts.typ"
 
 = Claims and verdicts
 
@@ -118,6 +119,9 @@ thesis's material: that the simulation "can be extended to a larger area power s
 statement about effort; `lfc` itself handles any number of areas), and that the sequence
 responses of PI and MPC show "no significantly different" behaviour except for ΔP#sub[m]
 (a visual judgement without a stated measure; Figs. 3.14-3.15 are regenerated above).
+
+= Chapter-3 forensics (apart from the primary reproduction)
+#include "sections/ch3_forensics.typ"
 
 = Reproduction notes
 
