@@ -8,6 +8,7 @@ import functools
 import os
 import signal
 import sys
+import time
 from pathlib import Path
 
 import cloudpickle
@@ -200,22 +201,28 @@ def _kill_once(run, marker, victim):
 
 
 def test_dead_worker_is_retried_and_workers_do_not_change_results(tmp_path, tiny, monkeypatch):
-    from distributed import LocalCluster
+    """On an existing scheduler named by $LFC_DASK_SCHEDULER: 2 workers, one of which dies
+    during a run (SIGKILL, once), then 1 worker; both tables equal the in-process one."""
+    from distributed import Client, LocalCluster
 
     reference = _synchronous(tiny, tmp_path / "sync")
     marker = tmp_path / "killed"
-    monkeypatch.delenv(sw.SCHEDULER_ENV, raising=False)
-    one = sw.run_sweep(tiny, tmp_path / "one", n_workers=1, progress=False,
-                       run=functools.partial(_kill_once, marker=str(marker), victim=(1, "imc")))
-    assert marker.exists()                                   # the worker did die once
-    assert one.scheduler == "LocalCluster (1 workers)"
-    pd.testing.assert_frame_equal(one.table, reference.table)
     with LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
                       dashboard_address=None) as cluster:
         monkeypatch.setenv(sw.SCHEDULER_ENV, cluster.scheduler_address)
-        two = sw.run_sweep(tiny, tmp_path / "two", progress=False)
-    assert two.scheduler == cluster.scheduler_address          # the existing scheduler
-    pd.testing.assert_frame_equal(two.table, reference.table)
+        two = sw.run_sweep(tiny, tmp_path / "two", progress=False,
+                           run=functools.partial(_kill_once, marker=str(marker), victim=(1, "imc")))
+        assert marker.exists()                                # a worker did die mid-run
+        assert two.scheduler == cluster.scheduler_address     # the existing scheduler
+        pd.testing.assert_frame_equal(two.table, reference.table)
+        cluster.scale(1)
+        with Client(cluster) as client:
+            deadline = time.monotonic() + 60
+            while len(client.scheduler_info()["workers"]) != 1 and time.monotonic() < deadline:
+                time.sleep(0.2)
+            assert len(client.scheduler_info()["workers"]) == 1
+        one = sw.run_sweep(tiny, tmp_path / "one", progress=False)
+    pd.testing.assert_frame_equal(one.table, reference.table)
 
 
 # -- verdicts on tables of known answer -------------------------------------------------------
@@ -256,3 +263,15 @@ def test_overview_precedence_and_counts(tiny):
     assert row["not_run"] == "filter_time_constant=later"
     cells = sw.oracle_cells(tiny, result, ROOT / "data/published")
     assert {c["bound"] for c in cells} <= {"exceeds the bound", "within the bound", "n/a (equal)"}
+
+
+def test_a_run_does_not_depend_on_what_ran_before_in_the_worker(tiny):
+    """Designs are built once per worker and deep-copied: a run gives the same rows fresh,
+    after other runs, and again."""
+    runs = sorted(tiny.runs.values(), key=sw._canonical)
+    imc = next(r for r in runs if r["role"] == "imc" and r["imc"]["filter_time_constant"] > 0)
+    sw._PROTOTYPES.clear()
+    fresh = sw.run_one(imc)
+    for other in runs:
+        sw.run_one(other)
+    assert sw.run_one(imc) == fresh

@@ -31,6 +31,7 @@ from __future__ import annotations
 
 import hashlib
 import itertools
+import copy
 import json
 import logging
 import os
@@ -486,6 +487,43 @@ def _load(study_file: str, system_file: str):
     return load_study(study_file), load_system(system_file)
 
 
+def _design_key(run: dict) -> dict:
+    """What a controller's construction depends on: the run without its seed, unless the
+    seed enters the design (the ELM draws its hidden layer from it)."""
+    key = {k: v for k, v in run.items() if k not in ("seed", "t_end", "simulation")}
+    if run["role"] == "imc" and run["identifier_spec"]["kind"] == "elm":
+        key["seed"] = run["seed"]
+    return key
+
+
+_PROTOTYPES: dict = {}
+
+
+def _prototype(design: str, study: dict, system):
+    """A never-run controller of a run (MPC gains, internal model, identifier), built once
+    per worker process for each ``design`` (:func:`_design_key`) and deep-copied for each
+    run: the design dominates a short run."""
+    if design not in _PROTOTYPES:
+        if len(_PROTOTYPES) > 256:
+            _PROTOTYPES.clear()
+        _PROTOTYPES[design] = _build(json.loads(design), study, system)
+    return _PROTOTYPES[design]
+
+
+def _build(run: dict, study: dict, system):
+    role, case, name = run["role"], run["case"], run["controller"]
+    if role == "mpc":
+        return build_controller(system, study["controllers"][name])
+    if role == "oracle_mpc":
+        return oracle_mpc(study, system, case, name)
+    if role == "oracle_imc":
+        return oracle_imc(study, system, case, name, run["filter_time_constant"])
+    if role == "imc":
+        return build_imc(study, system, name, run["identifier"], scenario=run["scenario"],
+                         seed=run.get("seed", 0))
+    raise ValueError(f"run_one: unknown role {role!r}")
+
+
 def run_one(run: dict) -> list[tuple[str, int, float]]:
     """Simulate one run of a :class:`Plan` and return its metrics as tidy rows.
 
@@ -506,21 +544,12 @@ def run_one(run: dict) -> list[tuple[str, int, float]]:
     """
     study, system = _load(run["study"], run["system"])
     study = {**study, "simulation": run["simulation"]}
-    case, name, seed = run["case"], run["controller"], run["seed"]
-    role = run["role"]
-    if role == "mpc":
-        controller = build_controller(system, study["controllers"][name])
-    elif role == "oracle_mpc":
-        controller = oracle_mpc(study, system, case, name)
-    elif role == "oracle_imc":
-        controller = oracle_imc(study, system, case, name, run["filter_time_constant"])
-    elif role == "imc":
+    if run["role"] == "imc":
         ident = run["identifier"]
         study = {**study, "imc": run["imc"],
                  "identifiers": {**study["identifiers"], ident: run["identifier_spec"]}}
-        controller = build_imc(study, system, name, ident, scenario=run["scenario"], seed=seed)
-    else:
-        raise ValueError(f"run_one: unknown role {role!r}")
+    case, seed = run["case"], run["seed"]
+    controller = copy.deepcopy(_prototype(_canonical(_design_key(run)), study, system))
     try:
         trace = run_case(study, system, case, controller, seed=seed, t_end=run["t_end"])
     except SimulationDiverged:
@@ -531,7 +560,7 @@ def run_one(run: dict) -> list[tuple[str, int, float]]:
         rows = [("diverged", 0, 0.0)] + [
             (metric, area + 1, float(values[area]))
             for metric, values in sorted(metrics.items()) for area in range(len(values))]
-    if role == "imc":
+    if run["role"] == "imc":
         updates = controller.model_updates_
         rows += [("updates", 0, float(len(updates))),
                  ("updates_frozen", 0, float(sum(bool(u[3]) for u in updates))),
