@@ -275,3 +275,16 @@ def test_a_run_does_not_depend_on_what_ran_before_in_the_worker(tiny):
     for other in runs:
         sw.run_one(other)
     assert sw.run_one(imc) == fresh
+
+
+def test_published_cells_and_every_claim_cell_is_printed():
+    sweep = sw.load_sweep(SWEEP_FILE)
+    pem = sw.published_cells(sweep, "pem", ROOT / "data/published")
+    elm = sw.published_cells(sweep, "elm", ROOT / "data/published")
+    assert pem["I", "df_overshoot", 1] == (0.2582, 0.2574)            # Table 4.1 as printed
+    assert elm["I", "iae", 1] == (1.9340, 1.9039)                     # Table 4.5 as printed
+    assert ("III", "dPm_std", 1) not in pem                           # the erratum is left out
+    for name, claim in sweep["claims"].items():
+        cells = pem if claim["group"] == "pem" else elm
+        for case, metric, area, _ in sw._claim_cells(claim):
+            assert (case, metric, area) in cells or (case, metric) == ("III", "dPm_std"), name

@@ -698,10 +698,10 @@ def run_sweep(the_plan: Plan, cache_dir, *, scheduler: str | None = None,
     cache = _Cache(cache_dir, the_plan.code_hash)
     if force:
         cache.drop(the_plan.runs)
-    # The slowest runs (identifiers with an iterative fit) first, for load balance; the
-    # order never changes a result.
+    # The cheapest runs first (baselines, oracles, then identifiers by cost), so that an
+    # interrupted sweep has cached whole tables; the order never changes a result.
     todo = sorted((k for k in the_plan.runs if k not in cache),
-                  key=lambda k: (_cost_rank(the_plan.runs[k]), k))
+                  key=lambda k: (-_cost_rank(the_plan.runs[k]), k))
     cached = len(the_plan.runs) - len(todo)
     address = scheduler if scheduler else os.environ.get(SCHEDULER_ENV, "")
     bar = tqdm(total=len(todo), desc="sweep runs", unit="run", file=sys.stderr,
