@@ -7,7 +7,6 @@ import numpy as np
 import pytest
 
 from lfc.analysis.stats import paired_difference
-from lfc.control.imc import IMC
 from lfc.model import load_system
 from lfc.study.cases import case_plant, load_study, run_case
 from lfc.study.experiments import build_controller
