@@ -38,7 +38,8 @@ keyed by each run's configuration and the contents of `lfc/` and `data/`.
 the default sweep. The primary interpretation of each group, the MPC baselines and the oracle
 bounds therefore keep 20 seeds, and every other axis value runs on the first 3 seeds. Those
 intervals are wide (t = 4.3), so a "not confirmed" that rests on one of those values alone is
-weaker evidence than one under the primary. `make sweep SWEEP_MODE=full` removes the
+weaker evidence than one under the primary. A "confirmed" on 3 seeds has passed a wide
+interval, but it still rests on 3 noise realisations, and the full mode should check it. `make sweep SWEEP_MODE=full` removes the
 reduction, and `SWEEP_MODE=factorial` runs every combination of axis values (for a cluster).
 
 *Not run yet.* Three axis values need options that the identification work of issue 8
