@@ -27,38 +27,24 @@ from __future__ import annotations
 
 import warnings
 from dataclasses import dataclass
+from numbers import Integral, Real
 
-import control
 import numpy as np
 import scipy.linalg
 
-from .._validation import check_int, check_positive
+from .._validation import (Interval, Options, StrOptions, require, state_space_matrices,
+                           validate_parameters)
+from ..model.discretise import zoh
+from ..model.system import PowerSystem
+from ..sim.compiled import LinearController, LinearLaw
 from .base import Controller, Measurement
-from .constraints import Constraints
-from .hildreth import _hildreth_factored
+from .constraints import MAX_HORIZON, Constraints
+from .hildreth import ConstrainedMPCLaw, _hildreth_factored
 
 __all__ = ["augment_incremental", "prediction_matrices", "discretise_area_models", "MPC"]
 
 _AUGMENTATIONS = ("velocity", "input")
-
-
-def _as_model(A, B, C, where: str):
-    A = np.atleast_2d(np.asarray(A, dtype=float))
-    n = A.shape[0]
-    if A.shape != (n, n):
-        raise ValueError(f"{where}: A must be square; got shape {A.shape}")
-    B = np.asarray(B, dtype=float)
-    B = B.reshape(n, 1) if B.ndim == 1 else B
-    if B.ndim != 2 or B.shape[0] != n:
-        raise ValueError(f"{where}: B must have {n} rows; got shape {B.shape}")
-    C = np.asarray(C, dtype=float)
-    C = C.reshape(1, n) if C.ndim == 1 else C
-    if C.ndim != 2 or C.shape[1] != n:
-        raise ValueError(f"{where}: C must have {n} columns; got shape {C.shape}")
-    for name, M in (("A", A), ("B", B), ("C", C)):
-        if not np.all(np.isfinite(M)):
-            raise ValueError(f"{where}: {name} contains NaN or inf")
-    return A, B, C
+_HORIZON = Interval(Integral, 1, MAX_HORIZON, closed="both")
 
 
 def augment_incremental(Ad, Bd, Cd, *, augmentation: str = "velocity"):
@@ -82,7 +68,7 @@ def augment_incremental(Ad, Bd, Cd, *, augmentation: str = "velocity"):
         Shapes (n + m, n + m), (n + m, m), (p, n + m) for ``"input"`` and
         (n + p, n + p), (n + p, m), (p, n + p) for ``"velocity"``.
     """
-    A, B, C = _as_model(Ad, Bd, Cd, "augment_incremental")
+    A, B, C = state_space_matrices("augment_incremental", Ad, Bd, Cd)
     n, m, p = A.shape[0], B.shape[1], C.shape[0]
     if augmentation == "input":
         A_aug = np.block([[A, B], [np.zeros((m, n)), np.eye(m)]])      # (4.6)
@@ -93,8 +79,8 @@ def augment_incremental(Ad, Bd, Cd, *, augmentation: str = "velocity"):
         B_aug = np.vstack([B, C @ B])
         C_aug = np.hstack([np.zeros((p, n)), np.eye(p)])
     else:
-        raise ValueError(f"The 'augmentation' parameter of augment_incremental must be one of "
-                         f"{_AUGMENTATIONS}. Got {augmentation!r} instead.")
+        require(False, "augmentation", "augment_incremental", f"one of {_AUGMENTATIONS}",
+                augmentation)
     return A_aug, B_aug, C_aug
 
 
@@ -111,7 +97,7 @@ def prediction_matrices(A_aug, B_aug, C_aug, Np: int, Nc: int):
     A_aug, B_aug, C_aug : array_like
         Augmented model from :func:`augment_incremental`.
     Np : int
-        Prediction horizon [samples], >= Nc.
+        Prediction horizon [samples], Nc <= Np <= :data:`~lfc.control.constraints.MAX_HORIZON`.
     Nc : int
         Control horizon [samples], >= 1.
 
@@ -120,12 +106,11 @@ def prediction_matrices(A_aug, B_aug, C_aug, Np: int, Nc: int):
     F : ndarray (Np·p, n_aug)
     Phi : ndarray (Np·p, Nc·m)
     """
-    A, B, C = _as_model(A_aug, B_aug, C_aug, "prediction_matrices")
-    Np = check_int(Np, "Np", 1, "prediction_matrices")
-    Nc = check_int(Nc, "Nc", 1, "prediction_matrices")
-    if Np < Nc:
-        raise ValueError(f"The 'Np' parameter of prediction_matrices must be >= Nc = {Nc}. "
-                         f"Got {Np} instead.")
+    v = validate_parameters({"Np": [_HORIZON], "Nc": [_HORIZON]}, {"Np": Np, "Nc": Nc},
+                            "prediction_matrices")
+    Np, Nc = v["Np"], v["Nc"]
+    require(Np >= Nc, "Np", "prediction_matrices", f">= Nc = {Nc}", Np)
+    A, B, C = state_space_matrices("prediction_matrices", A_aug, B_aug, C_aug)
     p, m = C.shape[0], B.shape[1]
     F = np.empty((Np * p, A.shape[0]))
     markov = np.empty((Np, p, m))                 # C̃ Ã^j B̃, j = 0..Np−1
@@ -142,24 +127,24 @@ def prediction_matrices(A_aug, B_aug, C_aug, Np: int, Nc: int):
 
 
 def discretise_area_models(system, sample_time: float):
-    """ZOH-discretised local models of every area at ``sample_time``.
+    """ZOH-discretised local models of every area at ``sample_time``, eqs. (4.2)-(4.3).
 
     Returns a list of (A, B, C), one per area: B is the ΔPc column of
     :meth:`~lfc.model.system.PowerSystem.area_model` (3.15) and C the ACE row (3.16).
+    Discretised by :func:`lfc.model.zoh` (all three inputs held, then the ΔPc column kept).
     """
     models = []
     for i in range(system.n_areas):
-        sys_d = control.c2d(system.area_model(i), sample_time, method="zoh")
-        models.append((np.asarray(sys_d.A), np.asarray(sys_d.B)[:, :1],
-                       np.asarray(sys_d.C)[:1, :]))
+        area = system.area_model(i)
+        Ad, Bd = zoh(np.asarray(area.A), np.asarray(area.B), sample_time)
+        models.append((Ad, Bd[:, :1], np.asarray(area.C)[:1, :]))
     return models
 
 
 def _centralised_model(system, sample_time: float):
     A, Bc, _, C = system.matrices()
-    n = system.n_areas
-    sys_d = control.c2d(control.ss(A, Bc, C[:n], np.zeros((n, n))), sample_time, method="zoh")
-    return [(np.asarray(sys_d.A), np.asarray(sys_d.B), np.asarray(sys_d.C))]
+    Ad, Bd = zoh(A, Bc, sample_time)
+    return [(Ad, Bd, C[:system.n_areas].copy())]
 
 
 @dataclass
@@ -178,7 +163,7 @@ class _Design:
     qp: dict = None
 
 
-class _PredictiveController(Controller):
+class _PredictiveController(Controller, LinearController):
     """Common machinery of :class:`MPC` and :class:`~lfc.control.laguerre.LaguerreMPC`.
 
     Holds one *agent* per area (decentralised) or one for the whole system (centralised):
@@ -204,64 +189,68 @@ class _PredictiveController(Controller):
 
     _owner = "MPC"
 
+    #: Shared constraints; subclasses add their own rows. Weights: only r_w / q shapes the
+    #: controller, so both are bounded to [1e-6, 1e6] (q may also be 0), which keeps the
+    #: Hessian ΦᵀQΦ + R factorisable; horizons to [1, MAX_HORIZON].
+    _parameter_constraints = {
+        "sample_time": Controller._parameter_constraints["sample_time"],
+        "prediction_horizon": [_HORIZON],
+        "output_weight": [Interval(Real, 1e-6, 1e6, closed="both"), Options(Real, {0})],
+        "rate_weight": [Interval(Real, 1e-6, 1e6, closed="both")],
+        "constraints": [Constraints, None],
+        "decentralised": ["boolean"],
+        "augmentation": [StrOptions(set(_AUGMENTATIONS))],
+    }
+
     def __init__(self, system_or_models, *, sample_time, prediction_horizon, output_weight,
-                 rate_weight, constraints, decentralised, augmentation):
-        self._validate_common(sample_time, prediction_horizon, output_weight, rate_weight,
-                              constraints, decentralised, augmentation)
-        self.prediction_horizon = int(prediction_horizon)
-        self.output_weight = float(output_weight)
-        self.rate_weight = float(rate_weight)
-        self.constraints = constraints
-        self.decentralised = bool(decentralised)
-        self.augmentation = augmentation
+                 rate_weight, constraints, decentralised, augmentation, **specific):
+        # Validation first, for every parameter, before any design computation.
+        v = validate_parameters(
+            self._parameter_constraints,
+            dict(sample_time=sample_time, prediction_horizon=prediction_horizon,
+                 output_weight=output_weight, rate_weight=rate_weight,
+                 constraints=constraints, decentralised=decentralised,
+                 augmentation=augmentation, **specific), self._owner)
+        self.prediction_horizon = v["prediction_horizon"]
+        self.output_weight = float(v["output_weight"])
+        self.rate_weight = v["rate_weight"]
+        self.constraints = v["constraints"]
+        self.decentralised = v["decentralised"]
+        self.augmentation = v["augmentation"]
+        for name in specific:
+            setattr(self, name, v[name])
         self._validate_specific()
-        models, n_areas = self._resolve_models(system_or_models, float(sample_time))
+        models, n_areas = self._resolve_models(system_or_models, v["sample_time"])
         super().__init__(n_areas, sample_time)
         self.set_models(models)
         self.reset()
 
     # -- validation ----------------------------------------------------------------------
-    def _validate_common(self, sample_time, Np, q, r_w, constraints, decentralised,
-                         augmentation):
-        owner = self._owner
-        if isinstance(sample_time, bool) or not isinstance(sample_time, (int, float, np.number)) \
-                or not (np.isfinite(sample_time) and sample_time > 0):
-            raise ValueError(f"The 'sample_time' parameter of {owner} must be a positive "
-                             f"number of seconds. Got {sample_time!r} instead.")
-        check_int(Np, "prediction_horizon", 1, owner)
-        check_positive(q, "output_weight", owner, allow_zero=True)
-        check_positive(r_w, "rate_weight", owner)
-        if constraints is not None and not isinstance(constraints, Constraints):
-            raise TypeError(f"The 'constraints' parameter of {owner} must be an "
-                            f"lfc.control.Constraints or None. Got {type(constraints).__name__} "
-                            f"instead.")
-        if not isinstance(decentralised, (bool, np.bool_)):
-            raise TypeError(f"The 'decentralised' parameter of {owner} must be a bool. "
-                            f"Got {decentralised!r} instead.")
-        if augmentation not in _AUGMENTATIONS:
-            raise ValueError(f"The 'augmentation' parameter of {owner} must be one of "
-                             f"{_AUGMENTATIONS}. Got {augmentation!r} instead.")
-
     def _validate_specific(self):
-        """Subclass hook for its own parameters (called before any design)."""
+        """Subclass hook for relations between its own parameters (before any design)."""
 
     def _resolve_models(self, system_or_models, sample_time):
-        if hasattr(system_or_models, "area_model"):
+        if isinstance(system_or_models, PowerSystem):
             system = system_or_models
             if self.decentralised:
                 return discretise_area_models(system, sample_time), system.n_areas
             return _centralised_model(system, sample_time), system.n_areas
+        require(isinstance(system_or_models, (list, tuple)), "system", self._owner,
+                "an lfc.PowerSystem or a list of (A, B, C) models", system_or_models)
         models = list(system_or_models)
-        if not models:
-            raise ValueError(f"The 'models' parameter of {self._owner} must hold at least one "
-                             f"(A, B, C) model.")
+        require(len(models) >= 1, "models", self._owner, "a list of at least one (A, B, C) model",
+                models)
         if self.decentralised:
             return models, len(models)
-        if len(models) != 1:
-            raise ValueError(f"The 'models' parameter of a centralised {self._owner} must hold "
-                             f"exactly one (A, B, C) model of the whole system. Got "
-                             f"{len(models)} instead.")
-        return models, np.asarray(models[0][1]).reshape(np.shape(models[0][0])[0], -1).shape[1]
+        require(len(models) == 1, "models", f"a centralised {self._owner}",
+                "exactly one (A, B, C) model of the whole system", f"{len(models)} models")
+        A, B, _ = self._triple(models[0], 0)
+        return models, B.shape[1]
+
+    def _triple(self, model, k):
+        require(isinstance(model, (list, tuple)) and len(model) == 3, f"models[{k}]",
+                self._owner, "a triple (A, B, C)", model)
+        return state_space_matrices(f"models[{k}] of {self._owner}", *model)
 
     # -- design --------------------------------------------------------------------------
     @classmethod
@@ -288,23 +277,19 @@ class _PredictiveController(Controller):
         """
         models = list(models)
         n_agents = self.n_areas if self.decentralised else 1
-        if len(models) != n_agents:
-            raise ValueError(f"The 'models' parameter of {self._owner}.set_models must hold "
-                             f"{n_agents} (A, B, C) models. Got {len(models)} instead.")
+        require(len(models) == n_agents, "models", f"{self._owner}.set_models",
+                f"a list of {n_agents} (A, B, C) models (must hold {n_agents})",
+                f"{len(models)} models")
         checked, designs = [], []
+        n_in = 1 if self.decentralised else self.n_areas
+        want_n = 4 if self.decentralised else 4 * self.n_areas
         for k, model in enumerate(models):
-            try:
-                A, B, C = model
-            except (TypeError, ValueError):
-                raise TypeError(f"models[{k}] of {self._owner} must be a triple (A, B, C)") from None
-            A, B, C = _as_model(A, B, C, f"models[{k}] of {self._owner}")
-            n_in = 1 if self.decentralised else self.n_areas
-            want_n = 4 if self.decentralised else 4 * self.n_areas
-            if A.shape[0] != want_n or B.shape[1] != n_in or C.shape[0] != n_in:
-                raise ValueError(
-                    f"models[{k}] of {self._owner} must have {want_n} states (the measured "
-                    f"state), {n_in} input(s) ΔPc and {n_in} output(s) ACE; got A {A.shape}, "
-                    f"B {B.shape}, C {C.shape}")
+            A, B, C = self._triple(model, k)
+            require(A.shape[0] == want_n and B.shape[1] == n_in and C.shape[0] == n_in,
+                    f"models[{k}]", self._owner,
+                    f"a model with {want_n} states (the measured state), {n_in} input(s) ΔPc "
+                    f"and {n_in} output(s) ACE",
+                    f"A {A.shape}, B {B.shape}, C {C.shape}")
             checked.append((A, B, C))
             designs.append(self._design(A, B, C))
         self.models_ = checked
@@ -471,7 +456,7 @@ class _PredictiveController(Controller):
             E_inv_F[:qp["n_theta"]] = -theta_free
             res = _hildreth_factored(E_inv_F, qp["E_inv_Mt"], qp["M"], gamma, qp["H"],
                                      max_iter=self.qp_max_iter, tol=self.qp_tol,
-                                     feas_tol=self.qp_feas_tol)
+                                     feas_tol=self.qp_feas_tol, compiled=self.qp_compiled)
             active = True
             if res.converged:
                 du = d.T[:len(u_prev)] @ res.x[:qp["n_theta"]]
@@ -496,8 +481,22 @@ class _PredictiveController(Controller):
     qp_max_iter = 2000
     qp_tol = 1e-12
     qp_feas_tol = 1e-8
+    #: Run Hildreth's sweeps compiled (numba); False runs the Python reference iteration.
+    qp_compiled = True
 
     # -- analysis ------------------------------------------------------------------------
+    def _stacked_gains(self):
+        """Gains of all agents on the full state: Δu = −(KX x_part + KZ z_part), shapes
+        (N, 4N) and (N, N), z = y(k) (velocity form) or u(k−1) (input form)."""
+        N = self.n_areas
+        KX, KZ = np.zeros((N, 4 * N)), np.zeros((N, N))
+        for k, d in enumerate(self._designs):
+            xs, us = self._agent_slices(k)
+            n_loc = xs.stop - xs.start
+            KX[us, xs] = d.K[:, :n_loc]
+            KZ[us, us] = d.K[:, n_loc:]
+        return KX, KZ
+
     def as_state_space(self, ace_matrix: np.ndarray):
         """The unconstrained control law as a discrete LTI system from plant state to ΔPc.
 
@@ -515,13 +514,7 @@ class _PredictiveController(Controller):
             input form: ξ = u(k−1).
         """
         N, nx = self.n_areas, 4 * self.n_areas
-        KX = np.zeros((N, nx))
-        KZ = np.zeros((N, N))        # on y(k) (velocity) or u(k−1) (input)
-        for k, d in enumerate(self._designs):
-            xs, us = self._agent_slices(k)
-            n_loc = xs.stop - xs.start
-            KX[us, xs] = d.K[:, :n_loc]
-            KZ[us, us] = d.K[:, n_loc:]
+        KX, KZ = self._stacked_gains()
         I = np.eye(N)
         if self.augmentation == "velocity":
             Dk = -(KX + KZ @ ace_matrix)
@@ -530,6 +523,31 @@ class _PredictiveController(Controller):
             Ck = np.hstack([KX, I])
             return Ak, Bk, Ck, Dk
         return I - KZ, -KX, I - KZ, -KX
+
+    def linear_law(self) -> LinearLaw | ConstrainedMPCLaw | None:
+        """The unconstrained law Δu(k) = −K x̃(k) (4.22)-(4.23) as an ``"incremental"`` law,
+        or, with constraints, the compiled constrained step (:class:`ConstrainedMPCLaw`).
+
+        Kx and Kz are the blocks of the gains K on the local states and on y(k) (velocity
+        form) or u(k−1) (input form), as in :meth:`as_state_space`; the controller continues
+        from the ΔPc the plant applied (:meth:`applied`). None when the agents' QPs differ in
+        size, and for a subclass that changes the measurement, the law, the QP step or the
+        anti-windup.
+        """
+        cls = type(self)
+        if cls._compute is not _PredictiveController._compute \
+                or cls._measured_states is not _PredictiveController._measured_states \
+                or cls.applied is not _PredictiveController.applied \
+                or cls._constrained_move is not _PredictiveController._constrained_move:
+            return None
+        if self.constraints is not None:
+            if not ConstrainedMPCLaw.compatible(self._designs):
+                return None
+            n_loc = 4 if self.decentralised else 4 * self.n_areas
+            return ConstrainedMPCLaw(self, self._designs, n_loc, self.augmentation == "velocity")
+        KX, KZ = self._stacked_gains()
+        return LinearLaw("incremental", state_gain=KX, output_gain=KZ,
+                         velocity=self.augmentation == "velocity")
 
     def extras(self) -> dict:
         """Trace extras: per-step QP activity and output slack (only with constraints)."""
@@ -562,15 +580,15 @@ class MPC(_PredictiveController):
         The system (its area models are discretised by ZOH at ``sample_time``) or explicit
         discrete models at the sample time (see :meth:`from_models`).
     sample_time : float
-        Ts [s].
+        Ts [s], in (0, 1e4].
     prediction_horizon : int
-        Np [samples].
+        Np [samples], in [Nc, 1000] (:data:`~lfc.control.constraints.MAX_HORIZON`).
     control_horizon : int
         Nc [samples], 1 <= Nc <= Np.
     output_weight : float
-        q >= 0 on the ACE.
+        q on the ACE: 0 or in [1e-6, 1e6].
     rate_weight : float
-        r_w > 0 on Δu.
+        r_w on Δu, in [1e-6, 1e6].
     constraints : Constraints or None
         Rate/amplitude/soft output bounds, Sec. 4.2.3.
     decentralised : bool, default True
@@ -582,22 +600,21 @@ class MPC(_PredictiveController):
 
     _owner = "MPC"
 
+    _parameter_constraints = {**_PredictiveController._parameter_constraints,
+                              "control_horizon": [_HORIZON]}
+
     def __init__(self, system, *, sample_time: float, prediction_horizon: int,
                  control_horizon: int, output_weight: float = 1.0, rate_weight: float = 1.0,
                  constraints: Constraints | None = None, decentralised: bool = True,
                  augmentation: str = "velocity"):
-        self.control_horizon = control_horizon
         super().__init__(system, sample_time=sample_time, prediction_horizon=prediction_horizon,
                          output_weight=output_weight, rate_weight=rate_weight,
                          constraints=constraints, decentralised=decentralised,
-                         augmentation=augmentation)
+                         augmentation=augmentation, control_horizon=control_horizon)
 
     def _validate_specific(self):
-        self.control_horizon = check_int(self.control_horizon, "control_horizon", 1, "MPC")
-        if self.prediction_horizon < self.control_horizon:
-            raise ValueError(f"The 'prediction_horizon' parameter of MPC must be >= "
-                             f"control_horizon = {self.control_horizon}. Got "
-                             f"{self.prediction_horizon} instead.")
+        require(self.prediction_horizon >= self.control_horizon, "prediction_horizon", "MPC",
+                f">= control_horizon = {self.control_horizon}", self.prediction_horizon)
 
     def _parametrise(self, A_aug, B_aug, C_aug) -> _Design:
         Np, Nc = self.prediction_horizon, self.control_horizon
