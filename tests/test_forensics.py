@@ -10,7 +10,7 @@ import pytest
 
 import lfc
 from lfc.study import forensics as fz
-from lfc.study.experiments import build_controller
+from lfc.study.build import build_controller
 
 from conftest import ROOT
 
@@ -33,8 +33,8 @@ def test_cell_error_is_the_symmetric_relative_error():
 
 def test_columns_against_direct_formulas(config):
     system = config["system"]
-    spec = config["experiment"]["controllers"]["pi"]
-    trace = lfc.simulate(system, build_controller(system, spec), lfc.disturbance.step([0.6] * 3), 5.0)
+    controller = build_controller(system, config["experiment"], "pi")
+    trace = lfc.simulate(system, controller, lfc.disturbance.step([0.6] * 3), 5.0)
     signals = config["axes"]["signal"]["values"]
     hz = fz.table_columns(trace, signals["df_hz"], 0.02, 0.0, 0.5, 50.0)
     pu = fz.table_columns(trace, signals["df_pu"], 0.02, 2.0, 0.5, 50.0)

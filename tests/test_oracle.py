@@ -8,13 +8,14 @@ import pytest
 
 from lfc.analysis.stats import paired_difference
 from lfc.model import load_system
-from lfc.study.cases import case_plant, load_study, run_case
-from lfc.study.experiments import build_controller
+from lfc.study.build import build_controller
+from lfc.study.config import ExperimentFileError, load_study
+from lfc.study.runs import case_plant, run_case
 from lfc.study.oracle import cell_bound, claim_bound, oracle_imc, oracle_mpc
 
 from conftest import ROOT
 
-STUDY = load_study(ROOT / "data/experiments/ch4.toml")
+STUDY = load_study(ROOT / "data/experiments/ch4.toml", n_areas=3)
 SYSTEM = load_system(ROOT / "data/systems/three_area.toml")
 T_END = 4.0
 
@@ -24,18 +25,18 @@ def _run(controller, case, seed=0):
 
 
 def test_oracle_mpc_without_mismatch_is_the_nominal_mpc_exactly():
-    nominal = _run(build_controller(SYSTEM, STUDY["controllers"]["mpc_pem"]), "pem_I", seed=3)
+    nominal = _run(build_controller(SYSTEM, STUDY, "mpc_pem"), "pem_I", seed=3)
     oracle = _run(oracle_mpc(STUDY, SYSTEM, "pem_I", "mpc_pem"), "pem_I", seed=3)
     for name in ("df", "dPm", "u"):
         np.testing.assert_array_equal(oracle.signal(name), nominal.signal(name))
 
 
 def test_oracle_mpc_with_mismatch_is_designed_on_the_true_governor():
-    true = case_plant(SYSTEM, STUDY["cases"]["pem_III"])
+    true = case_plant(SYSTEM, STUDY.case("pem_III"))
     oracle = oracle_mpc(STUDY, SYSTEM, "pem_III", "mpc_pem")
-    nominal = build_controller(SYSTEM, STUDY["controllers"]["mpc_pem"])
+    nominal = build_controller(SYSTEM, STUDY, "mpc_pem")
     # the gains differ from the nominal design and equal a design made on the true system
-    direct = build_controller(true, STUDY["controllers"]["mpc_pem"])
+    direct = build_controller(true, STUDY, "mpc_pem")
     assert any(not np.allclose(a, b) for a, b in zip(oracle.gains_, nominal.gains_))
     for a, b in zip(oracle.gains_, direct.gains_):
         np.testing.assert_array_equal(a, b)
@@ -44,7 +45,7 @@ def test_oracle_mpc_with_mismatch_is_designed_on_the_true_governor():
 
 
 def test_oracle_imc_with_unit_filter_is_the_mpc():
-    mpc = _run(build_controller(SYSTEM, STUDY["controllers"]["mpc_pem"]), "pem_III")
+    mpc = _run(build_controller(SYSTEM, STUDY, "mpc_pem"), "pem_III")
     imc = _run(oracle_imc(STUDY, SYSTEM, "pem_III", "mpc_pem", 0.0), "pem_III")
     np.testing.assert_allclose(imc.df, mpc.df, atol=1e-13, rtol=0)
     np.testing.assert_allclose(imc.u, mpc.u, atol=1e-13, rtol=0)
@@ -58,7 +59,7 @@ def test_oracle_imc_disturbance_estimate_is_the_true_load_response():
     trace = _run(imc, "pem_III")
     estimate = imc.extras()["imc/disturbance_estimate"]
     t = np.asarray(estimate.t)
-    true = case_plant(SYSTEM, STUDY["cases"]["pem_III"])
+    true = case_plant(SYSTEM, STUDY.case("pem_III"))
     n = true.n_areas
     sys_full = true.state_space()
     load = sys_full[n:2 * n, n:2 * n]            # ΔPL -> Δf (outputs: ACE, Δf, ...)
@@ -68,9 +69,11 @@ def test_oracle_imc_disturbance_estimate_is_the_true_load_response():
 
 
 def test_oracle_rejects_unknown_names_with_one_line():
-    with pytest.raises(ValueError, match="'case_name' parameter of the oracle"):
+    with pytest.raises(ExperimentFileError, match=r"ch4.toml: cases.no_such_case: no such case"):
         oracle_mpc(STUDY, SYSTEM, "no_such_case", "mpc_pem")
-    with pytest.raises(ValueError, match="'controller_name' parameter of the oracle"):
+    with pytest.raises(ExperimentFileError, match=r"ch4.toml: controllers.nope: no such "):
+        oracle_mpc(STUDY, SYSTEM, "pem_III", "nope")
+    with pytest.raises(ExperimentFileError, match=r"ch4.toml: controllers.nope: no such "):
         oracle_imc(STUDY, SYSTEM, "pem_III", "nope", 0.0)
 
 

@@ -586,3 +586,34 @@ def notebook_parameters(namespace: dict, notebook: str):
                 f"{notebook} parameter '{name}': unknown parameter; expected one of "
                 f"{sorted(declared)}")
     return validate_file(schema, values, f"{notebook} parameter", NotebookParameterError)
+
+
+# -- notebook parameters: the chapter-4 verdicts and the chapter-3 forensics ------------------
+
+#: Modes of the chapter-4 interpretation sweep (:func:`lfc.study.sweep.plan`).
+SWEEP_MODES = ("default", "fast", "full", "factorial")
+
+
+class VerdictsParameters(_Parameters):
+    """``ch4_verdicts``: oracle bounds, the interpretation sweep and a verdict per claim."""
+
+    sweep_file: PathStr
+    published_dir: PathStr
+    cache_dir: str = ""
+    mode: Literal[SWEEP_MODES] = "default"  # type: ignore[valid-type]
+    scheduler: str = ""
+    n_workers: Annotated[int, Field(ge=0, le=1024)] = 0
+    force: bool = False
+
+
+class ForensicsParameters(_Parameters):
+    """``ch3_forensics``: the documented reading of Tables 3.2-3.5 closest to the print."""
+
+    forensics_file: PathStr
+    published_dir: PathStr
+    top: Annotated[int, Field(ge=1, le=10_000)] = 5
+
+
+NOTEBOOK_PARAMETERS["ch4_verdicts"] = VerdictsParameters
+NOTEBOOK_PARAMETERS["ch3_forensics"] = ForensicsParameters
+__all__ += ["SWEEP_MODES", "VerdictsParameters", "ForensicsParameters"]

@@ -33,10 +33,11 @@ from ..sim.plant import SimulationDiverged
 from ..sim.simulate import simulate
 from . import ch3
 from .artefacts import read_csv
-from .experiments import build_controller, load_experiment, plant_options
+from .build import build_controller
+from .config import ExperimentFile, load_experiment
 
 __all__ = ["ForensicsFileError", "load_forensics", "TABLES", "cell_error", "table_columns",
-           "search", "TableSearch", "forensics_tables"]
+           "search", "TableSearch", "forensics_tables", "residuals_figure"]
 
 #: The searched tables: published file, controller of ``ch3.toml``, compared columns, and
 #: the axes that matter for it (besides the common ones).
@@ -139,8 +140,8 @@ def load_forensics(path) -> dict:
     Returns
     -------
     dict
-        The file as plain dicts plus ``"path"``, ``"experiment"``
-        (:func:`lfc.study.experiments.load_experiment`) and ``"system"``.
+        The file as plain dicts plus ``"path"``, ``"experiment"`` (the
+        :class:`lfc.study.config.ExperimentFile` it names) and ``"system"``.
 
     Raises
     ------
@@ -153,7 +154,7 @@ def load_forensics(path) -> dict:
     experiment = load_experiment(base / spec["search"]["experiment_file"])
     system = load_system(base / spec["search"]["system_file"])
     for name in ("pi", "laguerre"):
-        if name not in experiment["controllers"]:
+        if name not in experiment.controllers:
             raise ForensicsFileError(f"{src}: search.experiment_file: needs a [controllers.{name}]")
     for name, value in spec["axes"]["step_split"]["values"].items():
         if len(value["fractions"]) != system.n_areas:
@@ -274,16 +275,15 @@ def _system(base, tie, inertia):
                        source=changed.source)
 
 
-def _controller_spec(experiment, kind, choice):
-    spec = dict(experiment["controllers"][kind])
+def _controller_overrides(experiment: ExperimentFile, kind: str, choice: dict) -> dict:
+    """The fields of ``[controllers.KIND]`` a reading changes (for
+    :func:`lfc.study.build.build_controller`, which validates them by the file's schema)."""
     if kind == "pi":
-        spec["proportional_gain"] = choice["proportional_gain"]
-        return spec
-    window = spec["prediction_horizon"] * spec["sample_time"]       # keep the 6.1-s window
-    spec["rate_weight"] = choice["rate_weight"]
-    spec["sample_time"] = choice["sample_time"]
-    spec["prediction_horizon"] = int(math.ceil(window / choice["sample_time"] - 1e-9))
-    return spec
+        return {"proportional_gain": choice["proportional_gain"]}
+    spec = experiment.controller(kind)
+    window = spec.prediction_horizon * spec.sample_time       # keep the 6.1-s window
+    return {"rate_weight": choice["rate_weight"], "sample_time": choice["sample_time"],
+            "prediction_horizon": int(math.ceil(window / choice["sample_time"] - 1e-9))}
 
 
 def _readings(axes: dict, names, fast: bool) -> list[dict]:
@@ -326,7 +326,7 @@ def search(forensics: dict, published_dir, *, fast: bool = False,
     axes, cfg = forensics["axes"], forensics["search"]
     t_end = forensics["fast"]["t_end"] if fast else cfg["t_end"]
     base, experiment = forensics["system"], forensics["experiment"]
-    options = plant_options(experiment)
+    options = experiment.plant_options()
     runs: dict = {}
 
     def trace_of(kind, reading):
@@ -338,10 +338,11 @@ def search(forensics: dict, published_dir, *, fast: bool = False,
                              axes["inertia"]["values"][reading["inertia"]])
             fractions = axes["step_split"]["values"][reading["step_split"]]["fractions"]
             load = ld.step([cfg["step_pu"] * f for f in fractions])
-            spec = _controller_spec(experiment, kind, axes[ctrl_axis]["values"][reading[ctrl_axis]])
+            overrides = _controller_overrides(experiment, kind,
+                                              axes[ctrl_axis]["values"][reading[ctrl_axis]])
+            controller = build_controller(system, experiment, kind, **overrides)
             try:
-                runs[key] = simulate(system, build_controller(system, spec), load, t_end,
-                                     **options)
+                runs[key] = simulate(system, controller, load, t_end, **options)
             except SimulationDiverged:      # an unstable reading reproduces nothing
                 runs[key] = None
         return runs[key]
@@ -430,6 +431,28 @@ def forensics_tables(results: dict[str, TableSearch], forensics: dict, top: int 
         "forensics_axes.csv": (["axis", "value", "principle", "primary"], axis_rows,
                                [f"from {Path(forensics['path']).name}"]),
     }
+
+
+def residuals_figure(tables: dict):
+    """Residual of the primary reproduction and of the closest documented reading per table
+    (``forensics_summary.csv`` of :func:`forensics_tables`)."""
+    import matplotlib.pyplot as plt
+
+    header, rows, _ = tables["forensics_summary.csv"]
+    col = {h: i for i, h in enumerate(header)}
+    x = np.arange(len(rows))
+    fig, ax = plt.subplots(figsize=(6.4, 3.4))
+    ax.bar(x - 0.18, [r[col["primary residual"]] for r in rows], 0.36,
+           label="primary reproduction")
+    ax.bar(x + 0.18, [r[col["best residual"]] for r in rows], 0.36,
+           label="closest documented reading")
+    ax.set_xticks(x, [r[col["table"]] for r in rows])
+    ax.set_ylabel("mean symmetric relative error")
+    ax.set_title("Tables 3.2-3.5: distance to the printed numbers")
+    ax.grid(alpha=0.3, axis="y")
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    return fig
 
 
 def _finite(x):

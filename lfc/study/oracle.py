@@ -27,8 +27,8 @@ import numpy as np
 
 from ..analysis.stats import Interval, paired_difference
 from ..control.imc import IMC, nominal_internal_model
-from .cases import case_plant
-from .experiments import build_controller
+from .build import build_controller
+from .runs import case_plant
 
 __all__ = ["oracle_mpc", "oracle_imc", "CellBound", "cell_bound", "claim_bound",
            "BOUND_VERDICTS"]
@@ -36,19 +36,28 @@ __all__ = ["oracle_mpc", "oracle_imc", "CellBound", "cell_bound", "claim_bound",
 BOUND_VERDICTS = ("within the bound", "refuted by the oracle bound")
 
 
-def oracle_mpc(study: dict, system, case_name: str, controller_name: str):
+def oracle_mpc(study, system, case_name: str, controller_name: str):
     """The MPC ``controller_name`` designed on the true plant of ``case_name`` from t = 0.
 
-    The true plant is :func:`lfc.study.cases.case_plant` (case III: the changed governor
+    The true plant is :func:`lfc.study.runs.case_plant` (case III: the changed governor
     time constants); the design (area models (3.14)-(3.17), gains (4.11)-(4.23)) is the one
     an adaptive MPC would reach if it identified the plant exactly before the first sample.
     For a case without mismatch it is the nominal MPC.
+
+    Parameters
+    ----------
+    study : StudyFile
+        :func:`lfc.study.config.load_study`; an unknown case or controller name raises one
+        line naming the file and the table.
+    system : PowerSystem
+        The nominal system.
     """
-    case = _case(study, case_name)
-    return build_controller(case_plant(system, case), _controller_spec(study, controller_name))
+    case = study.case(case_name)
+    study.controller(controller_name)
+    return build_controller(case_plant(system, case), study, controller_name)
 
 
-def oracle_imc(study: dict, system, case_name: str, controller_name: str,
+def oracle_imc(study, system, case_name: str, controller_name: str,
                filter_time_constant: float) -> IMC:
     """The IMC (4.29)-(4.31) around the nominal MPC with the true plant as internal model.
 
@@ -57,25 +66,11 @@ def oracle_imc(study: dict, system, case_name: str, controller_name: str,
     exact ZOH at the controller's sample time), so that d̂ = y − ŷ is exactly the load's
     effect; the filter F = 1/(λ s + 1) with λ = ``filter_time_constant`` [s] (0: F = 1).
     """
-    case = _case(study, case_name)
-    inner = build_controller(system, _controller_spec(study, controller_name))
+    case = study.case(case_name)
+    inner = build_controller(system, study, controller_name)
     model = nominal_internal_model(case_plant(system, case), inner.sample_time, "control")
     return IMC(inner, model, system.bias, model_input="control",
                filter_time_constant=filter_time_constant)
-
-
-def _case(study, case_name):
-    if case_name not in study["cases"]:
-        raise ValueError(f"The 'case_name' parameter of the oracle must be one of "
-                         f"{sorted(study['cases'])}. Got {case_name!r} instead.")
-    return study["cases"][case_name]
-
-
-def _controller_spec(study, controller_name):
-    if controller_name not in study["controllers"]:
-        raise ValueError(f"The 'controller_name' parameter of the oracle must be one of "
-                         f"{sorted(study['controllers'])}. Got {controller_name!r} instead.")
-    return study["controllers"][controller_name]
 
 
 @dataclass(frozen=True)

@@ -2,7 +2,7 @@
 
 The sweep file (``data/experiments/ch4_sweep.toml``) lists the open choices of Sec. 4.5 as
 *axes*; each axis value maps to the constructor keyword arguments it changes
-(:func:`lfc.study.cases.build_imc`, the identifiers, the load noise), with one line of
+(:func:`lfc.study.build.build_imc`, the identifiers, the load noise), with one line of
 principle, or is marked ``requires = "..."`` when it needs an option the code does not have
 yet. :func:`plan` turns it into *interpretations* (the primary choices, then one axis varied
 at a time, or the full factorial) and into *runs*: one simulation of one case, controller
@@ -50,19 +50,20 @@ from ..analysis.stats import paired_difference, verdict
 from ..model import load_system
 from ..sim.plant import SimulationDiverged
 from .artefacts import read_csv
-from .cases import build_imc, case_seeds, load_study, response_metrics, run_case
-from .experiments import build_controller
+from .build import build_controller, build_imc
+from .config import SWEEP_MODES, StudyFile, load_study
+from .runs import response_metrics, run_case
 from .oracle import cell_bound, claim_bound, oracle_imc, oracle_mpc
 
 __all__ = ["MODES", "SweepFileError", "load_sweep", "Interpretation", "Plan", "plan", "run_one",
            "run_key", "source_hash", "run_sweep", "SweepResult", "published_cells",
            "claim_verdicts", "oracle_cells", "claims_overview", "adaptation_counts",
-           "verdict_tables", "SCHEDULER_ENV", "main"]
+           "verdict_tables", "oracle_bounds_figure", "claims_figure", "SCHEDULER_ENV", "main"]
 
 #: Environment variable holding the address of an existing Dask scheduler.
 SCHEDULER_ENV = "LFC_DASK_SCHEDULER"
-#: Sweep modes of :func:`plan`.
-MODES = ("default", "fast", "full", "factorial")
+#: Sweep modes of :func:`plan` (declared with the notebook parameters).
+MODES = SWEEP_MODES
 #: File name of the cache table inside the cache directory.
 CACHE_FILE = "ch4_sweep.parquet"
 _METRIC_COLUMNS = ("df_overshoot", "df_decay_ratio", "df_std", "dPm_overshoot",
@@ -88,6 +89,7 @@ def _schema():
         imc: dict = {}
         identifier_options: dict[str, dict] = {}
         simulation: dict = {}
+        seeds: int | None = Field(default=None, ge=2)
         requires: str | None = None
 
     class Axis(_Strict):
@@ -187,46 +189,57 @@ def load_sweep(path) -> dict:
     Returns
     -------
     dict
-        The validated file as plain dicts, plus ``"path"``, ``"study"`` (the loaded
-        :func:`lfc.study.cases.load_study`), ``"study_file"`` and ``"system_file"``
-        (absolute paths).
+        The validated file as plain dicts, plus ``"path"``, ``"study"`` (the
+        :class:`lfc.study.config.StudyFile` it names), ``"study_file"`` and
+        ``"system_file"`` (absolute paths).
 
     Raises
     ------
     SweepFileError
         One line naming the file and the field: unknown key, missing field, wrong type, a
         primary value that does not exist, a claim on an unknown group or case, an
-        identifier or controller the study does not define.
+        identifier or controller the study does not define, an ``imc``,
+        ``identifier_options`` or ``simulation`` override that the study file's own schema
+        (:mod:`lfc.study.config`) refuses.
     """
     data, src = read_toml(path, SweepFileError)
     spec = validate_file(_schema(), data, src, SweepFileError).model_dump()
     base = Path(path).resolve().parent
     study_file = (base / spec["sweep"]["study_file"]).resolve()
     system_file = (base / spec["sweep"]["system_file"]).resolve()
-    study = load_study(study_file)
     if not system_file.is_file():
         raise SweepFileError(f"{src}: sweep.system_file: file not found, got {str(system_file)!r}")
+    study = load_study(study_file, n_areas=load_system(system_file).n_areas)
     for gname, group in spec["groups"].items():
-        if group["controller"] not in study["controllers"]:
+        if group["controller"] not in study.controllers:
             raise SweepFileError(f"{src}: groups.{gname}.controller: not a controller of "
                                  f"{study_file.name}, got {group['controller']!r}")
         for label, case in group["cases"].items():
-            if case not in study["cases"]:
+            if case not in study.cases:
                 raise SweepFileError(f"{src}: groups.{gname}.cases.{label}: not a case of "
                                      f"{study_file.name}, got {case!r}")
     for aname, axis in spec["axes"].items():
         for vname, value in axis["values"].items():
             where = f"{src}: axes.{aname}.values.{vname}"
-            if value["identifier"] is not None and value["identifier"] not in study["identifiers"]:
+            if value["identifier"] is not None and value["identifier"] not in study.identifiers:
                 raise SweepFileError(f"{where}.identifier: not an identifier of "
                                      f"{study_file.name}, got {value['identifier']!r}")
-            unknown = set(value["imc"]) - set(study["imc"]) - {"filter_time_constant",
-                                                              "model_input", "warmup"}
-            if unknown:
-                raise SweepFileError(f"{where}.imc: unknown [imc] key(s) {sorted(unknown)}")
+            _overridden(study.imc, value["imc"], f"{where}.imc")
             unknown = set(value["simulation"]) - {"noise_distribution"}
             if unknown:
-                raise SweepFileError(f"{where}.simulation: unknown key(s) {sorted(unknown)}")
+                raise SweepFileError(f"{where}.simulation: unknown key(s) {sorted(unknown)}; "
+                                     "an axis may only change noise_distribution")
+            _overridden(study.simulation, value["simulation"], f"{where}.simulation")
+            kinds = {ident.kind for ident in study.identifiers.values()}
+            for kind, options in value["identifier_options"].items():
+                if kind not in kinds:
+                    raise SweepFileError(f"{where}.identifier_options.{kind}: no identifier of "
+                                         f"{study_file.name} has this kind; it has "
+                                         f"{sorted(kinds)}")
+                for iname, ident in study.identifiers.items():
+                    if ident.kind == kind:
+                        _overridden(ident, options, f"{where}.identifier_options.{kind} "
+                                                    f"(on identifiers.{iname})")
     # the structure axis must name an identifier for each group's primary
     for gname in spec["groups"]:
         if _primary_settings(spec, gname)["identifier"] is None:
@@ -234,6 +247,16 @@ def load_sweep(path) -> dict:
                                  f"group {gname!r}")
     spec.update(path=src, study=study, study_file=str(study_file), system_file=str(system_file))
     return spec
+
+
+def _overridden(table, overrides: dict, where: str):
+    """``table`` (a table of a study file) with ``overrides`` applied, validated by the same
+    schema as the study file (:mod:`lfc.study.config`); a refused value raises one line
+    naming ``where`` and the field."""
+    if not overrides:
+        return table
+    return validate_file(type(table), {**table.model_dump(exclude_unset=True), **overrides},
+                         where, SweepFileError)
 
 
 # -- interpretations and runs -------------------------------------------------------------
@@ -319,7 +342,7 @@ class Plan:
 
 
 def _interpretations(spec, group, mode) -> list:
-    first = spec["study"]["simulation"].get("first_seed", 0)
+    first = spec["study"].simulation.first_seed
     fast = mode == "fast"
     n_primary = spec["fast"]["seeds"] if fast else spec["sweep"]["seeds"]
     n_other = (spec["sweep"]["seeds_per_interpretation"] if mode == "default" else n_primary)
@@ -355,6 +378,8 @@ def _interpretations(spec, group, mode) -> list:
             settings = _merge(primary, entry)
             settings["_principle"] = entry["principle"]
             n = n_primary if axis_name in spec["sweep"]["hinge_axes"] else n_other
+            if mode == "default" and entry["seeds"] is not None:
+                n = min(n, entry["seeds"])      # a costly value's own budget reduction
             out.append(Interpretation(group, f"{axis_name}={value_name}",
                                       ((axis_name, value_name),), seeds(n),
                                       entry["requires"], settings))
@@ -397,10 +422,10 @@ def run_key(run: dict, code_hash: str) -> str:
     return hashlib.sha256((_canonical(config) + code_hash).encode()).hexdigest()
 
 
-def _simulation(study, case_name, overrides) -> dict:
-    sim = {**study["simulation"], **overrides}
-    if study["cases"][case_name]["noise"] == 0:      # the noise model cannot matter
-        sim["noise_distribution"] = study["simulation"].get("noise_distribution", "uniform")
+def _simulation(study: StudyFile, case_name: str, overrides: dict) -> dict:
+    sim = {**study.simulation.model_dump(), **overrides}
+    if study.case(case_name).noise == 0:      # the noise model cannot matter
+        sim["noise_distribution"] = study.simulation.noise_distribution
     return sim
 
 
@@ -451,12 +476,12 @@ def plan(sweep: dict, mode: str = "default", code_hash: str | None = None) -> Pl
                 continue
             s = inter.settings
             ident = s["identifier"]
-            kind = study["identifiers"][ident]["kind"]
-            ident_spec = {**study["identifiers"][ident], **s["identifier_options"].get(kind, {})}
-            imc = {**study["imc"], **s["imc"]}
+            table = study.identifier(ident)
+            ident_spec = {**table.model_dump(), **s["identifier_options"].get(table.kind, {})}
+            imc = {**study.imc.model_dump(), **s["imc"]}
             for label, case in group["cases"].items():
                 sim = _simulation(study, case, s["simulation"])
-                for seed in case_seeds(study, case, inter.seeds):
+                for seed in study.case_seeds(case, inter.seeds):
                     base = add({**common, "role": "mpc", "case": case, "controller": controller,
                                 "seed": seed, "simulation": sim})
                     baselines[gname, _canonical(s["simulation"]), label, seed] = base
@@ -466,7 +491,7 @@ def plan(sweep: dict, mode: str = "default", code_hash: str | None = None) -> Pl
                          "identifier": ident, "identifier_spec": ident_spec, "imc": imc})
         for label, case in group["cases"].items():
             sim = _simulation(study, case, {})
-            for seed in case_seeds(study, case, primary_seeds):
+            for seed in study.case_seeds(case, primary_seeds):
                 baselines.setdefault((gname, _canonical({}), label, seed), add(
                     {**common, "role": "mpc", "case": case, "controller": controller,
                      "seed": seed, "simulation": sim}))
@@ -484,7 +509,8 @@ def plan(sweep: dict, mode: str = "default", code_hash: str | None = None) -> Pl
 
 @lru_cache(maxsize=8)
 def _load(study_file: str, system_file: str):
-    return load_study(study_file), load_system(system_file)
+    system = load_system(system_file)
+    return load_study(study_file, n_areas=system.n_areas), system
 
 
 def _design_key(run: dict) -> dict:
@@ -499,7 +525,7 @@ def _design_key(run: dict) -> dict:
 _PROTOTYPES: dict = {}
 
 
-def _prototype(design: str, study: dict, system):
+def _prototype(design: str, study: StudyFile, system):
     """A never-run controller of a run (MPC gains, internal model, identifier), built once
     per worker process for each ``design`` (:func:`_design_key`) and deep-copied for each
     run: the design dominates a short run."""
@@ -510,17 +536,17 @@ def _prototype(design: str, study: dict, system):
     return _PROTOTYPES[design]
 
 
-def _build(run: dict, study: dict, system):
+def _build(run: dict, study: StudyFile, system):
     role, case, name = run["role"], run["case"], run["controller"]
     if role == "mpc":
-        return build_controller(system, study["controllers"][name])
+        return build_controller(system, study, name)
     if role == "oracle_mpc":
         return oracle_mpc(study, system, case, name)
     if role == "oracle_imc":
         return oracle_imc(study, system, case, name, run["filter_time_constant"])
     if role == "imc":
         return build_imc(study, system, name, run["identifier"], scenario=run["scenario"],
-                         seed=run.get("seed", 0))
+                         seed=run.get("seed", 0), **run["imc"])
     raise ValueError(f"run_one: unknown role {role!r}")
 
 
@@ -537,35 +563,52 @@ def run_one(run: dict) -> list[tuple[str, int, float]]:
     Returns
     -------
     list of (metric, area, value)
-        The columns of Tables 4.1-4.5 (:func:`lfc.study.cases.response_metrics`) per area
+        The columns of Tables 4.1-4.5 (:func:`lfc.study.runs.response_metrics`) per area
         (1-based), ``diverged`` (area 0: 1 when the closed loop diverged, then no other
         metric) and, for the IMC, the adaptation counts (area 0): ``updates`` (all
         re-identifications), ``updates_frozen`` and ``redesigns`` (deployed).
     """
     study, system = _load(run["study"], run["system"])
-    study = {**study, "simulation": run["simulation"]}
-    if run["role"] == "imc":
-        ident = run["identifier"]
-        study = {**study, "imc": run["imc"],
-                 "identifiers": {**study["identifiers"], ident: run["identifier_spec"]}}
+    study = _run_study(study, run)
     case, seed = run["case"], run["seed"]
-    controller = copy.deepcopy(_prototype(_canonical(_design_key(run)), study, system))
+    if run["role"] == "imc" and run["identifier_spec"]["kind"] == "grey_box":
+        # The grey-box redesign (lfc.study.build.area_redesign) reads the parameters of the
+        # identifier it was built with; a deep copy of a prototype would keep that closure
+        # on the prototype's never-fitted identifier, so this controller is built afresh.
+        controller = _build(run, study, system)
+    else:
+        controller = copy.deepcopy(_prototype(_canonical(_design_key(run)), study, system))
     try:
         trace = run_case(study, system, case, controller, seed=seed, t_end=run["t_end"])
     except SimulationDiverged:
         # The closed loop went unstable: recorded as an outcome, not as missing metrics.
         rows = [("diverged", 0, 1.0)]
     else:
-        metrics = response_metrics(trace, study["cases"][case]["step"])
+        metrics = response_metrics(trace, study.case(case).step)
         rows = [("diverged", 0, 0.0)] + [
             (metric, area + 1, float(values[area]))
             for metric, values in sorted(metrics.items()) for area in range(len(values))]
     if run["role"] == "imc":
-        updates = controller.model_updates_
-        rows += [("updates", 0, float(len(updates))),
-                 ("updates_frozen", 0, float(sum(bool(u[3]) for u in updates))),
-                 ("redesigns", 0, float(controller.n_redesigns_))]
+        counts = controller.adaptation_counts()
+        rows += [("updates", 0, float(counts["updates"])),
+                 ("updates_frozen", 0, float(counts["frozen"] + counts["unstable"])),
+                 ("redesigns", 0, float(counts["redesign_deployed"]))]
     return rows
+
+
+def _run_study(study: StudyFile, run: dict) -> StudyFile:
+    """The study file as one run sees it: the run's ``[simulation]`` and, for an IMC, its
+    identifier table with the run's options, each validated by the study file's schema
+    (``model_copy`` keeps the file's path for messages); the run's ``[imc]`` table is
+    passed to :func:`lfc.study.build.build_imc` as overrides."""
+    where = f"{study.path} (sweep run {_describe(run)})"
+    update = {"simulation": _overridden(study.simulation, run["simulation"],
+                                        f"{where}: simulation")}
+    if run["role"] == "imc":
+        name = run["identifier"]
+        update["identifiers"] = {**study.identifiers, name: _overridden(
+            study.identifier(name), run["identifier_spec"], f"{where}: identifiers.{name}")}
+    return study.model_copy(update=update)
 
 
 # -- the engine -----------------------------------------------------------------------------
@@ -768,7 +811,7 @@ def _guarded(run: Callable, spec: dict):
 def published_cells(sweep: dict, group: str, published_dir) -> dict:
     """The published cells of a group's tables: (case label, metric, area) -> (MPC, IMC).
 
-    ``metric`` is a column of :func:`lfc.study.cases.response_metrics`; erratum cells are
+    ``metric`` is a column of :func:`lfc.study.runs.response_metrics`; erratum cells are
     left out (no claim can rest on them).
     """
     spec = sweep["groups"][group]
@@ -814,7 +857,7 @@ def _series(the_plan, values, table: dict, group, name, label, seeds, metric, ar
 
 def _case_seeds(the_plan, group, label, seeds):
     case = the_plan.sweep["groups"][group]["cases"][label]
-    return case_seeds(the_plan.sweep["study"], case, seeds)
+    return the_plan.sweep["study"].case_seeds(case, seeds)
 
 
 def claim_verdicts(the_plan: Plan, result: SweepResult) -> list[dict]:
@@ -1093,6 +1136,58 @@ def verdict_tables(the_plan: Plan, result: SweepResult, published_dir) -> dict:
     tables["axes.csv"] = (["axis", "value", "principle", "status"], axis_rows,
                           [f"from {Path(sweep['path']).name}"])
     return tables
+
+
+# -- figures of the verdicts notebook ----------------------------------------------------------
+
+def oracle_bounds_figure(tables: dict):
+    """Published improvement of every cell against its oracle bound (``oracle_bounds.csv``
+    of :func:`verdict_tables`), log scale, the bound's verdict by marker."""
+    import matplotlib.pyplot as plt
+
+    header, rows, _ = tables["oracle_bounds.csv"]
+    col = {h: i for i, h in enumerate(header)}
+    fig, ax = plt.subplots(figsize=(6.2, 4.4))
+    for bound, marker, colour in (("within the bound", "o", "C0"),
+                                  ("exceeds the bound", "x", "C3")):
+        sel = [r for r in rows if r[col["bound"]] == bound]
+        ax.scatter([r[col["pub. improvement [%]"]] for r in sel],
+                   [max(r[col["oracle improvement [%]"]], 1e-3) for r in sel], marker=marker,
+                   color=colour, label=f"{bound} ({len(sel)} cells)", s=22)
+    ax.set_yscale("log")
+    ax.axvline(0, color="k", lw=0.6)
+    ax.set_xlabel("published improvement of IMC over MPC [% of the MPC value]")
+    ax.set_ylabel("best oracle improvement [%] (floored at 1e-3)")
+    ax.set_title("Tables 4.1, 4.2, 4.4, 4.5: published improvement vs oracle bound")
+    ax.grid(alpha=0.3, which="both")
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    return fig
+
+
+def claims_figure(tables: dict):
+    """Fraction of each claim's cells confirmed under each interpretation
+    (``claim_interpretations.csv`` of :func:`verdict_tables`; blank: not run)."""
+    import matplotlib.pyplot as plt
+
+    header, rows, _ = tables["claim_interpretations.csv"]
+    col = {h: i for i, h in enumerate(header)}
+    claims = list(dict.fromkeys(r[col["claim"]] for r in rows))
+    inters = list(dict.fromkeys(r[col["interpretation"]] for r in rows))
+    grid = np.full((len(claims), len(inters)), np.nan)
+    for r in rows:
+        if not r[col["verdict"]].startswith("not run"):
+            grid[claims.index(r[col["claim"]]), inters.index(r[col["interpretation"]])] = \
+                r[col["confirmed cells"]] / r[col["cells"]]
+    fig, ax = plt.subplots(figsize=(10, 3.6))
+    im = ax.imshow(np.ma.masked_invalid(grid), vmin=0, vmax=1, cmap="viridis", aspect="auto")
+    ax.set_yticks(range(len(claims)), claims, fontsize=7)
+    ax.set_xticks(range(len(inters)), inters, rotation=75, fontsize=6)
+    ax.set_title("fraction of a claim's cells confirmed (blank: not run, requires a missing "
+                 "option)")
+    fig.colorbar(im, ax=ax, fraction=0.03)
+    fig.tight_layout()
+    return fig
 
 
 # -- command line (make sweep) ----------------------------------------------------------------
