@@ -95,10 +95,21 @@ def test_the_repository_sweep_file_is_valid_and_every_value_has_a_principle():
     # one axis at a time: 1 + sum(values - 1) interpretations per group
     per_group = 1 + sum(len(a["values"]) - 1 for a in sweep["axes"].values())
     assert len(default.interpretations) == per_group * len(sweep["groups"])
-    not_run = {i.name for i in default.not_run}
-    assert {"measurement=interval_mean", "structure=pem_12state",
-            "model_input=control_pem4"} <= not_run
+    assert default.not_run == []              # every axis value has its option now
     assert all(i.seeds == tuple(range(20)) for i in default.interpretations if i.name == "primary")
+    by = {(i.group, i.name): i for i in default.interpretations}
+    # the primary follows the study file: interval-mean measurement (the library default)
+    assert by["pem", "primary"].settings["imc"]["measurement"] == "interval_mean"
+    assert by["pem", "measurement=sample"].settings["imc"]["measurement"] == "sample"
+    # the dPc models with 4 states per area: grey box (on 2 seeds, its budget) and PEM-12
+    grey = by["pem", "structure=grey_box_4state"]
+    assert grey.settings["identifier"] == "grey_box" and len(grey.seeds) == 2
+    assert grey.settings["imc"]["model_input"] == "control"
+    pem12 = by["pem", "structure=pem_12state"]
+    assert pem12.settings["identifier_options"]["pem"]["n_states"] == 12
+    assert pem12.settings["imc"]["model_input"] == "control" and len(pem12.seeds) == 3
+    assert len(sw.plan(sweep, "full", code_hash="x").interpretations[0].seeds) == 20
+    assert all(len(i.seeds) == 20 for i in sw.plan(sweep, "full", code_hash="x").interpretations)
 
 
 @pytest.mark.parametrize("extra, message", [
@@ -110,6 +121,25 @@ def test_the_repository_sweep_file_is_valid_and_every_value_has_a_principle():
      "colour='red'", "axes.noise.values.u.colour: unknown field"),
     ("[axes.noise]\ndescription='n'\nprimary='u'\n[axes.noise.values.u]\nprinciple='u'\n"
      "identifier='kalmanx'", "identifier: not an identifier of ch4.toml"),
+    # overrides are validated by the study file's own schema when the sweep file is read
+    ("[axes.noise]\ndescription='n'\nprimary='u'\n[axes.noise.values.u]\nprinciple='u'\n"
+     "imc={measurement='mean'}", r"axes.noise.values.u.imc: measurement: "),
+    ("[axes.noise]\ndescription='n'\nprimary='u'\n[axes.noise.values.u]\nprinciple='u'\n"
+     "imc={warmup=-1.0}", r"axes.noise.values.u.imc: warmup: "),
+    ("[axes.noise]\ndescription='n'\nprimary='u'\n[axes.noise.values.u]\nprinciple='u'\n"
+     "identifier_options={pem={n_states=0}}",
+     r"identifier_options.pem \(on identifiers.pem\): n_states: "),
+    ("[axes.noise]\ndescription='n'\nprimary='u'\n[axes.noise.values.u]\nprinciple='u'\n"
+     "identifier_options={pem={windw=10}}", r"identifier_options.pem .*windw"),
+    ("[axes.noise]\ndescription='n'\nprimary='u'\n[axes.noise.values.u]\nprinciple='u'\n"
+     "identifier_options={arx={window=10}}", r"identifier_options.arx: no identifier of ch4.toml"),
+    ("[axes.noise]\ndescription='n'\nprimary='u'\n[axes.noise.values.u]\nprinciple='u'\n"
+     "simulation={noise_distribution='cauchy'}", r"axes.noise.values.u.simulation: "
+                                                 r"noise_distribution: "),
+    ("[axes.noise]\ndescription='n'\nprimary='u'\n[axes.noise.values.u]\nprinciple='u'\n"
+     "simulation={dt=0.1}", r"simulation: unknown key\(s\) \['dt'\]"),
+    ("[axes.noise]\ndescription='n'\nprimary='u'\n[axes.noise.values.u]\nprinciple='u'\n"
+     "seeds=1", r"axes.noise.values.u.seeds: "),
 ])
 def test_bad_sweep_files_fail_with_one_line_naming_the_field(tmp_path, extra, message):
     with pytest.raises(sw.SweepFileError, match=message) as info:
@@ -288,3 +318,33 @@ def test_published_cells_and_every_claim_cell_is_printed():
         cells = pem if claim["group"] == "pem" else elm
         for case, metric, area, _ in sw._claim_cells(claim):
             assert (case, metric, area) in cells or (case, metric) == ("III", "dPm_std"), name
+
+
+def test_a_run_is_the_direct_library_computation_grey_box_included(tiny):
+    """run_one of an IMC equals build_imc + run_case on the study file with the run's
+    overrides (sample measurement, grey-box identifier, early warm-up so that it adapts in
+    a short run): the sweep adds nothing of its own. The grey-box redesign reads its own
+    identifier's parameters, so it is deployed (a deep-copied prototype would not be)."""
+    from lfc.study.build import build_imc
+    from lfc.study.runs import response_metrics, run_case
+
+    sweep = tiny.sweep
+    study, system = sweep["study"], sw._load(sweep["study_file"], sweep["system_file"])[1]
+    base = next(r for r in tiny.runs.values() if r["role"] == "imc" and r["case"] == "pem_I")
+    overrides = {**base["imc"], "model_input": "control", "measurement": "sample",
+                 "warmup": 2.0}
+    grey = {**base, "t_end": 4.0, "identifier": "grey_box", "imc": overrides,
+            "identifier_spec": {**study.identifier("grey_box").model_dump(), "max_nfev": 3,
+                                "max_nfev_update": 1}}
+    rows = dict(((m, a), v) for m, a, v in sw.run_one(grey))
+    assert rows["redesigns", 0] >= 1 and rows["updates", 0] >= 1
+    table = study.identifier("grey_box").model_copy(update={"max_nfev": 3, "max_nfev_update": 1})
+    direct_study = study.model_copy(update={"identifiers": {**study.identifiers,
+                                                            "grey_box": table}})
+    imc = build_imc(direct_study, system, "mpc_pem", "grey_box", scenario="adaptive", seed=0,
+                    **overrides)
+    trace = run_case(direct_study, system, "pem_I", imc, seed=0, t_end=4.0)
+    for metric, values in response_metrics(trace, study.case("pem_I").step).items():
+        for area, value in enumerate(values, start=1):
+            assert rows[metric, area] == value or (np.isnan(value) and np.isnan(rows[metric, area]))
+    assert rows["redesigns", 0] == imc.adaptation_counts()["redesign_deployed"]
