@@ -447,8 +447,8 @@ def residuals_figure(tables: dict):
     ax.bar(x + 0.18, [r[col["best residual"]] for r in rows], 0.36,
            label="closest documented reading")
     ax.set_xticks(x, [r[col["table"]] for r in rows])
-    ax.set_ylabel("mean symmetric relative error")
-    ax.set_title("Tables 3.2-3.5: distance to the printed numbers")
+    ax.set(ylabel="mean symmetric relative error",
+           title="Tables 3.2-3.5: distance to the printed numbers")
     ax.grid(alpha=0.3, axis="y")
     ax.legend(fontsize=8)
     fig.tight_layout()

@@ -64,6 +64,9 @@ __all__ = ["MODES", "SweepFileError", "load_sweep", "Interpretation", "Plan", "p
 SCHEDULER_ENV = "LFC_DASK_SCHEDULER"
 #: Sweep modes of :func:`plan` (declared with the notebook parameters).
 MODES = SWEEP_MODES
+#: Prefix of the cached count of the frozen updates of one reason (its kind, e.g. "data too
+#: poor to identify from", :meth:`lfc.control.IMC.adaptation_counts`).
+FREEZE_REASON = "frozen: "
 #: File name of the cache table inside the cache directory.
 CACHE_FILE = "ch4_sweep.parquet"
 _METRIC_COLUMNS = ("df_overshoot", "df_decay_ratio", "df_std", "dPm_overshoot",
@@ -592,7 +595,11 @@ def run_one(run: dict) -> list[tuple[str, int, float]]:
         counts = controller.adaptation_counts()
         rows += [("updates", 0, float(counts["updates"])),
                  ("updates_frozen", 0, float(counts["frozen"] + counts["unstable"])),
-                 ("redesigns", 0, float(counts["redesign_deployed"]))]
+                 ("updates_unstable", 0, float(counts["unstable"])),
+                 ("redesigns", 0, float(counts["redesign_deployed"])),
+                 ("redesigns_refused", 0, float(counts["redesign_refused"]))]
+        rows += [(f"{FREEZE_REASON}{reason}", 0, float(n))
+                 for reason, n in sorted(counts["frozen_reasons"].items())]
     return rows
 
 
@@ -1045,9 +1052,11 @@ def adaptation_counts(the_plan: Plan, result: SweepResult) -> list[dict]:
     Returns
     -------
     list of dict
-        ``group, interpretation, case, runs, updates, frozen, redesigns, diverged``: mean
-        re-identifications, frozen updates and deployed redesigns per run, and the number
-        of runs whose closed loop diverged.
+        ``group, interpretation, case, runs, updates, frozen, unstable, redesigns,
+        refused, reasons, diverged``: mean re-identifications, frozen updates (of which
+        rejected as unstable), deployed and refused redesigns per run, the mean count per
+        run of each freeze reason (dict reason -> float), and the number of runs whose
+        closed loop diverged.
     """
     values = result.values()
     out = []
@@ -1058,10 +1067,16 @@ def adaptation_counts(the_plan: Plan, result: SweepResult) -> list[dict]:
             keys = [the_plan.cells[inter.group, inter.name, label, s]
                     for s in _case_seeds(the_plan, inter.group, label, inter.seeds)]
             get = lambda m: np.array([values[k].get((m, 0), 0.0) for k in keys])
+            reasons = sorted({m for k in keys for m, _ in values[k]
+                              if m.startswith(FREEZE_REASON)})
             out.append({"group": inter.group, "interpretation": inter.name, "case": label,
                         "runs": len(keys), "updates": float(get("updates").mean()),
                         "frozen": float(get("updates_frozen").mean()),
+                        "unstable": float(get("updates_unstable").mean()),
                         "redesigns": float(get("redesigns").mean()),
+                        "refused": float(get("redesigns_refused").mean()),
+                        "reasons": {m[len(FREEZE_REASON):]: float(get(m).mean())
+                                    for m in reasons},
                         "diverged": int(get("diverged").sum())})
     return out
 
@@ -1115,10 +1130,14 @@ def verdict_tables(the_plan: Plan, result: SweepResult, published_dir) -> dict:
          "optimistic end of the paired 95 % interval over the primary seeds)"])
     tables["adaptation.csv"] = (
         ["group", "interpretation", "case", "runs", "updates per run", "frozen per run",
-         "redesigns per run", "diverged runs"],
+         "unstable per run", "redesigns per run", "refused per run", "diverged runs",
+         "freeze reasons per run"],
         [[r["group"], r["interpretation"], r["case"], r["runs"], r["updates"], r["frozen"],
-          r["redesigns"], r["diverged"]] for r in adaptation_counts(the_plan, result)],
-        ["frozen: the identifier judged the data unexciting, failed or gave an unstable model"])
+          r["unstable"], r["redesigns"], r["refused"], r["diverged"],
+          "; ".join(f"{k} {v:.1f}" for k, v in r["reasons"].items()) or "-"]
+         for r in adaptation_counts(the_plan, result)],
+        ["frozen: the identifier judged the data unexciting, failed or gave an unstable model "
+         "(unstable: rejected after the fit); refused: a redesign the safety check kept out"])
     status = {}
     for inter in the_plan.interpretations:
         for axis, value in inter.choices:
@@ -1156,9 +1175,9 @@ def oracle_bounds_figure(tables: dict):
                    color=colour, label=f"{bound} ({len(sel)} cells)", s=22)
     ax.set_yscale("log")
     ax.axvline(0, color="k", lw=0.6)
-    ax.set_xlabel("published improvement of IMC over MPC [% of the MPC value]")
-    ax.set_ylabel("best oracle improvement [%] (floored at 1e-3)")
-    ax.set_title("Tables 4.1, 4.2, 4.4, 4.5: published improvement vs oracle bound")
+    ax.set(xlabel="published improvement of IMC over MPC [% of the MPC value]",
+           ylabel="best oracle improvement [%] (floored at 1e-3)",
+           title="Tables 4.1, 4.2, 4.4, 4.5: published improvement vs oracle bound")
     ax.grid(alpha=0.3, which="both")
     ax.legend(fontsize=8)
     fig.tight_layout()
