@@ -97,3 +97,16 @@ def test_bad_forensics_files_fail_with_one_line(tmp_path):
     assert "\n" not in str(info.value)
     with pytest.raises(ValueError, match="'tables' parameter of search"):
         fz.search(fz.load_forensics(FILE), ROOT / "data/published", tables=("3.9",))
+
+
+@pytest.mark.parametrize("name, value, words", [
+    ("top", 0, "top: must be >= 1"), ("published_dir", "", "published_dir: "),
+    ("forensic_file", "x.toml", "'forensic_file': unknown parameter")])
+def test_forensics_notebook_parameters_name_the_bad_one(name, value, words):
+    from lfc.study.config import NotebookParameterError, notebook_parameters
+
+    good = {"output_dir": "o", "forensics_file": "f.toml", "published_dir": "p"}
+    assert notebook_parameters(good, "ch3_forensics").top == 5
+    with pytest.raises(NotebookParameterError) as info:
+        notebook_parameters({**good, name: value}, "ch3_forensics")
+    assert str(info.value).startswith("ch3_forensics") and words in str(info.value)

@@ -348,3 +348,17 @@ def test_a_run_is_the_direct_library_computation_grey_box_included(tiny):
         for area, value in enumerate(values, start=1):
             assert rows[metric, area] == value or (np.isnan(value) and np.isnan(rows[metric, area]))
     assert rows["redesigns", 0] == imc.adaptation_counts()["redesign_deployed"]
+
+
+@pytest.mark.parametrize("name, value, words", [
+    ("mode", "partial", "mode: "), ("n_workers", -1, "n_workers: must be >= 0"),
+    ("force", 1, "force: "), ("sweep_fil", "x.toml", "'sweep_fil': unknown parameter")])
+def test_verdicts_notebook_parameters_name_the_bad_one(name, value, words):
+    from lfc.study.config import NotebookParameterError, notebook_parameters
+
+    good = {"output_dir": "o", "sweep_file": "s.toml", "published_dir": "p"}
+    assert notebook_parameters(good, "ch4_verdicts").mode == "default"
+    with pytest.raises(NotebookParameterError) as info:
+        notebook_parameters({**good, name: value}, "ch4_verdicts")
+    assert str(info.value).startswith("ch4_verdicts") and words in str(info.value)
+    assert "\n" not in str(info.value)
