@@ -45,7 +45,9 @@ reduction, and `SWEEP_MODE=factorial` runs every combination of axis values (for
 *The identification options.* Every axis value now runs; none is marked "requires". The
 measurement axis compares the interval mean of ΔP over each 0.1-s sample (the primary: the
 default of the library and of `ch4.toml`, since ΔP moves by up to 0.1 pu inside one sample)
-with the value at the sampling instant. The structure axis has two ΔPc-input models with four
+with the value at the sampling instant. The primary was the sampled value before the
+interval mean existed; the rows "measurement=sample" show that former reading (on 3 seeds).
+The structure axis has two ΔPc-input models with four
 states per area, the least that can represent governor and turbine and the case-III change
 of Tg. The first is the grey-box model of the areas in their physical parameters 2H, D, R,
 Tg and Tt; its redesign rebuilds the MPC from every one of them and deploys a design only
