@@ -362,3 +362,14 @@ def test_verdicts_notebook_parameters_name_the_bad_one(name, value, words):
         notebook_parameters({**good, name: value}, "ch4_verdicts")
     assert str(info.value).startswith("ch4_verdicts") and words in str(info.value)
     assert "\n" not in str(info.value)
+
+
+def test_a_grey_box_without_the_control_input_fails_when_planned(tmp_path):
+    extra = ("[axes.model]\ndescription='m'\nprimary='ls'\n[axes.model.values.ls]\n"
+             "principle='ls'\n[axes.model.values.grey]\nprinciple='grey, wrong input'\n"
+             "identifier='grey_box'\nimc={model_input='net_power'}")
+    sweep = sw.load_sweep(_tiny_file(tmp_path, extra=extra, fast_axes='["model"]'))
+    with pytest.raises(sw.SweepFileError, match=r"interpretation 'model=grey' of group 'pem': "
+                                                r"the grey_box identifier 'grey_box' needs "
+                                                r"imc.model_input = 'control'"):
+        sw.plan(sweep, "fast", code_hash="x")

@@ -452,6 +452,11 @@ def plan(sweep: dict, mode: str = "default", code_hash: str | None = None) -> Pl
     -------
     Plan
         Interpretations that need a missing option are listed but get no runs.
+
+    Raises
+    ------
+    SweepFileError
+        An interpretation pairs a grey-box identifier with the ``net_power`` model input.
     """
     if mode not in MODES:
         raise ValueError(f"The 'mode' parameter of plan must be one of {MODES}. "
@@ -482,6 +487,11 @@ def plan(sweep: dict, mode: str = "default", code_hash: str | None = None) -> Pl
             table = study.identifier(ident)
             ident_spec = {**table.model_dump(), **s["identifier_options"].get(table.kind, {})}
             imc = {**study.imc.model_dump(), **s["imc"]}
+            if table.kind == "grey_box" and imc["model_input"] != "control":
+                raise SweepFileError(
+                    f"{sweep['path']}: interpretation {inter.name!r} of group {gname!r}: the "
+                    f"grey_box identifier {ident!r} needs imc.model_input = 'control' (it "
+                    f"models dPc -> df), got {imc['model_input']!r}")
             for label, case in group["cases"].items():
                 sim = _simulation(study, case, s["simulation"])
                 for seed in study.case_seeds(case, inter.seeds):
