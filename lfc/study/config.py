@@ -27,7 +27,7 @@ __all__ = [
     "ExperimentFile", "StudyFile", "CaseConfig", "IMCConfig", "IdentifierConfig",
     "load_experiment", "load_study", "identifier_regressors", "notebook_parameters",
     "Ch2Parameters", "Ch3Parameters", "PemParameters", "ElmParameters", "KalmanParameters",
-    "Ch4Parameters",
+    "Ch4Parameters", "NetworkParameters", "RobustnessParameters",
     "NOTEBOOK_PARAMETERS", "MAX_PREDICTION_HORIZON", "MAX_SEEDS",
 ]
 
@@ -519,6 +519,68 @@ class KalmanParameters(Ch4Parameters):
         return [("identifier_names", name) for name in self.identifier_names]
 
 
+class NetworkParameters(_Parameters):
+    """``network``: the chapter-3/4 controllers on the ANDES IEEE 39-bus network (our
+    extension). Defaults are the notebook's."""
+
+    output_dir: str = "../build/network"
+    grouping_file: PathStr = "../data/systems/ieee39_three_area.toml"
+    thesis_system_file: PathStr = "../data/systems/three_area.toml"
+    experiment_file: PathStr = "../data/experiments/ch3.toml"
+    study_file: PathStr = "../data/experiments/ch4.toml"
+    published_dir: PathStr = "../data/published"
+    identifier: Literal["rls", "ls"] = "rls"
+    imc_controller: PathStr = "mpc_pem"
+    imc_scenario: Literal["static", "adaptive"] = "static"
+    pi_sample_time: Positive = 0.1
+    equivalence_step_pu: Finite = 0.1
+    step_pu: Finite = 0.5
+    noise_pu: NonNegative = 0.2
+    noise_seed: Seed = 0
+    mpc_rate_weights: Annotated[list[Positive], Field(min_length=1)] = [1.0, 10.0]
+    t_step: Annotated[float, Field(gt=0, le=1e4, allow_inf_nan=False)] = 30.0
+    sequence_period: Annotated[float, Field(gt=0, le=1e4, allow_inf_nan=False)] = 8.0
+    renewable_seed: Annotated[int, Field(ge=0, le=2**32 - 2)] = 1  # the wind uses seed + 1
+    pv_capacity_pu: NonNegative = 3.0
+    wind_capacity_pu: NonNegative = 3.0
+    t_renewable: Annotated[float, Field(gt=0, le=1e4, allow_inf_nan=False)] = 60.0
+
+    @model_validator(mode="after")
+    def _nonzero_step(self):
+        if self.equivalence_step_pu == 0:
+            raise ValueError("equivalence_step_pu: must be non-zero (the model comparison "
+                             "divides by it), got 0")
+        return self
+
+
+class RobustnessParameters(_Parameters):
+    """``robustness``: Monte Carlo over perturbed plants (our extension). Defaults are the
+    notebook's."""
+
+    output_dir: str = "../build/robustness"
+    system_file: PathStr = "../data/systems/three_area.toml"
+    experiment_file: PathStr = "../data/experiments/ch3.toml"
+    study_file: PathStr = "../data/experiments/ch4.toml"
+    n_plants: Annotated[int, Field(ge=2, le=1_000_000)] = 1000
+    spread: Annotated[float, Field(gt=0, lt=1, allow_inf_nan=False)] = 0.2
+    plant_seed: Seed = 2026
+    n_imc: Annotated[int, Field(ge=1, le=1_000_000)] = 50
+    step_pu: Finite = 0.2
+    t_end: Annotated[float, Field(gt=0, le=1e4, allow_inf_nan=False)] = 60.0
+    settling_band: Annotated[float, Field(gt=0, lt=1, allow_inf_nan=False)] = 0.02
+    imc_seed: Seed = 0
+
+    @model_validator(mode="after")
+    def _consistent(self):
+        if self.step_pu == 0:
+            raise ValueError("step_pu: must be non-zero (the settling band is relative to "
+                             "the response), got 0")
+        if self.n_imc > self.n_plants:
+            raise ValueError(f"n_imc: must be <= n_plants = {self.n_plants} (the IMC runs on "
+                             f"the first plants of the draw), got {self.n_imc}")
+        return self
+
+
 #: The parameters schema of each notebook, by notebook stem.
 NOTEBOOK_PARAMETERS = {
     "ch2_power_system_stability": Ch2Parameters,
@@ -526,6 +588,8 @@ NOTEBOOK_PARAMETERS = {
     "ch4_imc_pem": PemParameters,
     "ch4_imc_elm": ElmParameters,
     "ch4_kalman_identifier": KalmanParameters,
+    "network": NetworkParameters,
+    "robustness": RobustnessParameters,
 }
 
 # Names an IPython kernel defines itself; everything else that is a plain value in the
