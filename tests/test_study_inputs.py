@@ -169,6 +169,9 @@ DEFAULTS = {
                                        published_dir="p", step_pu=0.6, spec_limit=0.5,
                                        cp_thesis_numerator=2.0, crossing_threshold=0.005,
                                        sweep_rate_weights=[1.0], sweep_sample_times=[0.1]),
+    # Every other parameter of these two takes the schema's default (the notebook's).
+    "network": dict(output_dir="x", fast=True),
+    "robustness": dict(output_dir="x", fast=True),
 }
 
 PARAMETER_CASES = [
@@ -183,6 +186,26 @@ PARAMETER_CASES = [
     ("ch3_load_frequency_control", "sweep_sample_times", [], "sweep_sample_times"),
     ("ch3_load_frequency_control", "fast", "True", "fast: must be true or false"),
     ("ch3_load_frequency_control", "experiment_fil", "e.toml", "'experiment_fil': unknown"),
+    ("network", "identfier", "rls", "'identfier': unknown parameter"),
+    ("network", "identifier", "pem", "identifier: must be one of 'rls' or 'ls'"),
+    ("network", "imc_scenario", "dynamic", "imc_scenario: must be one of"),
+    ("network", "equivalence_step_pu", 0.0, "equivalence_step_pu: must be non-zero"),
+    ("network", "mpc_rate_weights", [1.0, 0.0], "mpc_rate_weights[1]: must be > 0"),
+    ("network", "mpc_rate_weights", [], "mpc_rate_weights"),
+    ("network", "noise_pu", -0.2, "noise_pu: must be >= 0"),
+    ("network", "pi_sample_time", "0.1", "pi_sample_time: must be a finite number"),
+    ("network", "t_step", float("nan"), "t_step: must be a finite number"),
+    ("network", "renewable_seed", 1.5, "renewable_seed: must be an integer"),
+    ("network", "renewable_seed", 2**32 - 1, "renewable_seed: must be <="),
+    ("robustness", "n_plant", 10, "'n_plant': unknown parameter"),
+    ("robustness", "n_plants", 1, "n_plants: must be >= 2"),
+    ("robustness", "n_imc", 2000, "n_imc: must be <= n_plants = 1000"),
+    ("robustness", "n_imc", 0, "n_imc: must be >= 1"),
+    ("robustness", "spread", 1.0, "spread: must be < 1"),
+    ("robustness", "step_pu", 0.0, "step_pu: must be non-zero"),
+    ("robustness", "settling_band", 0.0, "settling_band: must be > 0"),
+    ("robustness", "plant_seed", -1, "plant_seed: must be >= 0"),
+    ("robustness", "t_end", True, "t_end"),
 ]
 
 
@@ -194,6 +217,41 @@ def test_malformed_notebook_parameter(notebook, name, value, words):
         notebook_parameters(namespace, notebook)
     message = str(info.value)
     assert "\n" not in message and message.startswith(notebook) and words in message, message
+
+
+NOTEBOOK_DIR = Path(__file__).resolve().parents[1] / "notebooks"
+
+
+@pytest.mark.parametrize("notebook", ["network", "robustness"])
+def test_schema_defaults_are_the_notebook_defaults(notebook):
+    """The schema's defaults are the literal values of the notebook's ``parameters`` cell
+    (read with ast, independently of the schema), and every parameter is declared."""
+    import ast
+
+    import nbformat
+    cells = nbformat.read(NOTEBOOK_DIR / f"{notebook}.ipynb", as_version=4).cells
+    source = next(c.source for c in cells if "parameters" in c.metadata.get("tags", []))
+    cell = {node.target.id: ast.literal_eval(node.value) for node in ast.parse(source).body
+            if isinstance(node, ast.AnnAssign)}
+    schema = NOTEBOOK_PARAMETERS[notebook]
+    assert set(cell) == set(schema.model_fields)
+    assert {name: field.default for name, field in schema.model_fields.items()} == cell
+    notebook_parameters(cell, notebook)          # the defaults validate
+
+
+def test_network_names_a_missing_study_table_before_loading_the_network():
+    """A controller the study file lacks fails with one line naming the parameter, before
+    any other file is read (none exists at the paths given) or the ANDES case is loaded."""
+    from lfc.study.network import network_study
+    params = notebook_parameters(dict(output_dir="x", experiment_file=str(CH3),
+                                      study_file=str(CH4), imc_controller="mpc_pm",
+                                      thesis_system_file="no/such/system.toml",
+                                      grouping_file="no/such/grouping.toml"), "network")
+    with pytest.raises(NotebookParameterError) as info:
+        network_study(params)
+    message = str(info.value)
+    assert "\n" not in message and message.startswith("network parameter 'imc_controller'")
+    assert "mpc_pm" in message and "controllers.mpc_pm: no such controller" in message, message
 
 
 # -- properties -----------------------------------------------------------------------------

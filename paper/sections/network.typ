@@ -50,7 +50,7 @@ ch3.toml is not a multiple of the network step). The Laguerre MPC is the ch3.tom
 built on the equivalent's local area models. The adaptive IMC is `lfc.control.IMC` around the
 ch4.toml MPC, with the recursive least squares identifier (a notebook parameter; least squares is
 the alternative), in scenario 1 (fixed MPC, adaptive internal model), built as in
-`lfc.study.cases.build_imc`. Chapter 4's identification is being rewritten; this section uses
+`lfc.study.build.build_imc`. Chapter 4's identification is being rewritten; this section uses
 the identifiers as they exist today. With the unit IMC filter of ch4.toml, the scenario-1 IMC
 loop equals its inner MPC's whatever the internal model (Garcia and Morari 1982), so its rows
 repeat the MPC's; scenario 2 is a notebook parameter. Both
