@@ -23,6 +23,12 @@ DATA_FILES := $(shell find data -type f 2>/dev/null)
 PAPER_SOURCES := $(wildcard paper/*.typ)
 PUBLISHED := $(wildcard data/published/*)
 
+# One BLAS thread (unless the caller sets it): every matrix here is small (at most ~30x30),
+# where OpenBLAS threads only cost (up to 100x on 2 shared cores), and a fixed thread count
+# keeps floating-point sums, hence tables, identical across machines.
+export OPENBLAS_NUM_THREADS ?= 1
+export OMP_NUM_THREADS ?= 1
+
 # Reproducible PDF/figure metadata: the last commit time, unless set by the caller.
 ifeq ($(origin SOURCE_DATE_EPOCH),undefined)
 SOURCE_DATE_EPOCH := $(shell git log -1 --format=%ct 2>/dev/null)

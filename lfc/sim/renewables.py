@@ -17,7 +17,7 @@ from numbers import Integral, Real
 import numpy as np
 
 from .._validation import Array, Interval, require, validate_parameters
-from .disturbance import _N_AREAS, _TIME, MAX_NOISE_INTERVALS, Disturbance, _times
+from .disturbance_base import _N_AREAS, _TIME, MAX_NOISE_INTERVALS, Disturbance, _times
 
 __all__ = ["PhotovoltaicProfile", "WindProfile", "photovoltaic", "wind"]
 
