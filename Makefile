@@ -23,6 +23,12 @@ DATA_FILES := $(shell find data -type f 2>/dev/null)
 PAPER_SOURCES := $(wildcard paper/*.typ)
 PUBLISHED := $(wildcard data/published/*)
 
+# One BLAS thread (unless the caller sets it): every matrix here is small (at most ~30x30),
+# where OpenBLAS threads only cost (up to 100x on 2 shared cores), and a fixed thread count
+# keeps floating-point sums, hence tables, identical across machines.
+export OPENBLAS_NUM_THREADS ?= 1
+export OMP_NUM_THREADS ?= 1
+
 # Reproducible PDF/figure metadata: the last commit time, unless set by the caller.
 ifeq ($(origin SOURCE_DATE_EPOCH),undefined)
 SOURCE_DATE_EPOCH := $(shell git log -1 --format=%ct 2>/dev/null)
@@ -55,6 +61,16 @@ paper/paper.pdf: $(NB_STAMPS) $(PAPER_SOURCES) $(PUBLISHED) $(ENV_STAMP)
 	@$(PY) -m lfc._build collect --build-dir $(BUILD) --paper-dir paper --stems $(STEMS)
 	@echo "== paper: typst paper/paper.typ -> $@"
 	@$(PY) -m lfc._build pdf --paper paper/paper.typ --out $@
+
+# The chapter-4 interpretation sweep (lfc.study.sweep) on Dask, forced: every run of the mode
+# is recomputed into the Parquet cache build/sweep/ that `make paper` then reuses.
+# SWEEP_MODE=default|full|factorial (full: 20 seeds for every axis value; factorial: every
+# combination, for a cluster); LFC_DASK_SCHEDULER=tcp://host:8786 sends it to that scheduler.
+SWEEP_MODE ?= default
+.PHONY: sweep
+sweep: $(ENV_STAMP)
+	@echo "== sweep: mode $(SWEEP_MODE) -> $(BUILD)/sweep"
+	$(PY) -m lfc.study.sweep --force --mode $(SWEEP_MODE) --cache $(BUILD)/sweep
 
 test: $(ENV_STAMP)
 	@echo "== test: pytest"

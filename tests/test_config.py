@@ -33,7 +33,9 @@ def test_ch3_file_builds_every_controller(three_area):
 def test_ch4_file_builds_every_identifier(three_area):
     study = load_study(CH4, n_areas=three_area.n_areas)
     for name in study.identifiers:
-        build_identifier(study, name)
+        build_identifier(study, name, system=three_area, sample_time=0.1)
+    with pytest.raises(ValueError, match="identifiers.grey_box: a grey-box identifier needs"):
+        build_identifier(study, "grey_box")
     assert isinstance(build_identifier(study, "ls"), LeastSquares)
     elm = build_identifier(study, "elm", seed_offset=3)
     assert isinstance(elm, ExtremeLearningMachine) and elm.seed == 3

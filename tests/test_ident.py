@@ -407,25 +407,51 @@ def test_least_squares_prediction_row_k_predicts_sample_k_plus_1():
     np.testing.assert_allclose(model.simulate(u, y[0]), y, atol=1e-10)
 
 
-@pytest.mark.parametrize("make", ALL, ids=IDS)
-def test_zero_excitation_freezes_update(make):
+# The outlier gate is off here: these tests are about excitation only.
+POOR = [
+    lambda: LeastSquares(window=50),
+    lambda: RecursiveLeastSquares(forgetting=0.9, outlier_threshold=np.inf),
+    lambda: KalmanIdentifier(forgetting=0.9, outlier_threshold=np.inf),
+    lambda: PredictionErrorSS(window=50),
+    lambda: ExtremeLearningMachine(n_hidden=30, forgetting=0.9, outlier_threshold=np.inf),
+]
+
+
+@pytest.mark.parametrize("make", POOR, ids=IDS)
+def test_update_freezes_when_the_data_the_fit_uses_are_poor(make):
     u, y = arx_data(n=300, seed=18)
     model = make().fit(u, y)
-    A, B = model.A_.copy(), model.B_.copy()
-    model.update(np.zeros((10, 3)), np.zeros((10, 3)))
-    assert model.frozen_ and model.n_frozen_ == 1 and model.n_updates_ == 0
-    assert np.array_equal(model.A_, A) and np.array_equal(model.B_, B)
-    assert np.isinf(model.excitation_)
-    assert np.all(np.isfinite(model.predict(u, y)))
-    # constant (non-zero) data carry no information either
+    # A short unexciting chunk does not make the data the estimate rests on poor.
     model.update(np.ones((10, 3)), 0.5 * np.ones((10, 3)))
-    assert model.frozen_ and model.n_frozen_ == 2
-    assert np.array_equal(model.A_, A)
-    # informative data resume adaptation
-    u2, y2 = arx_data(n=40, seed=19)
-    model.update(u2[20:30], y2[20:30])
+    assert not model.frozen_ and model.freeze_reason_ is None
+    assert model.excitation_ < 1e4
+    # Constant data until the window (or the forgetting memory) holds nothing else.
+    A, B = model.A_.copy(), model.B_.copy()
+    n_frozen = 0
+    for _ in range(50):
+        model.update(np.ones((10, 3)), 0.5 * np.ones((10, 3)))
+        if model.frozen_:
+            n_frozen += 1
+            assert model.freeze_reason_.startswith("poor excitation: condition number")
+            assert "exceeds max_condition=1e8" in model.freeze_reason_
+            assert model.excitation_ > 1e8
+            break
+        A, B = model.A_.copy(), model.B_.copy()
+    assert n_frozen == 1 and model.n_frozen_ == 1
+    assert np.array_equal(model.A_, A) and np.array_equal(model.B_, B)
+    assert np.all(np.isfinite(model.predict(u, y)))
+
+
+@pytest.mark.parametrize("make", POOR, ids=IDS)
+def test_excitation_is_judged_on_the_window_not_the_newest_chunk(make):
+    # Ten rows of smooth data are nearly collinear; the window they join is not.
+    u, y = arx_data(n=300, seed=18)
+    model = make().fit(u, y)
+    t = np.arange(10)[:, None] * 0.01
+    smooth_u, smooth_y = 1.0 + t * np.ones((1, 3)), 0.5 + 0.5 * t * np.ones((1, 3))
+    assert equilibrated_condition(np.hstack([smooth_y, smooth_u])) > 1e8
+    model.update(smooth_u, smooth_y)
     assert not model.frozen_ and model.n_updates_ == 1
-    assert np.all(np.isfinite(model.A_))
 
 
 @pytest.mark.parametrize("make", ALL, ids=IDS)
@@ -535,3 +561,131 @@ def test_update_on_unfitted_recursive_identifier_starts_from_prior():
     b = RecursiveLeastSquares().fit(u, y)
     np.testing.assert_allclose(a.theta_, b.theta_, rtol=1e-12)
     assert a.n_updates_ == 1
+
+
+# ----------------------------------------------------------------------------- reliability
+SCALED = [
+    lambda: LeastSquares(),
+    lambda: RecursiveLeastSquares(),
+    lambda: KalmanIdentifier(),
+    lambda: PredictionErrorSS(),
+    lambda: ExtremeLearningMachine(n_hidden=10, regularisation=1e-3),
+]
+
+
+@pytest.mark.parametrize("make", SCALED, ids=IDS)
+@pytest.mark.parametrize("scale", [1e-4, 1e4, 1e200])
+def test_same_model_after_rescaling_the_data(make, scale):
+    # Both u and y scaled by c: y[k+1] = A y[k] + B u[k] is unchanged, so A and B must be.
+    u, y = arx_data(n=400, seed=30)
+    ref = make().fit(u[:300], y[:300])
+    scaled = make().fit(u[:300] * scale, y[:300] * scale)
+    for i in range(300, 400, 10):
+        ref.update(u[i:i + 10], y[i:i + 10])
+        scaled.update(u[i:i + 10] * scale, y[i:i + 10] * scale)
+    assert not scaled.frozen_
+    assert scaled.excitation_ == pytest.approx(ref.excitation_, rel=1e-6)
+    np.testing.assert_allclose(scaled.A_, ref.A_, atol=1e-6)
+    np.testing.assert_allclose(scaled.B_, ref.B_, atol=1e-6)
+
+
+def test_excitation_measure_does_not_overflow():
+    u, y = arx_data(n=100, seed=31)
+    phi = np.hstack([y, u])
+    for scale in (1e-200, 1e200):
+        assert equilibrated_condition(phi * scale) == pytest.approx(equilibrated_condition(phi))
+
+
+@pytest.mark.parametrize("make", [
+    lambda: RecursiveLeastSquares(),
+    lambda: ExtremeLearningMachine(n_hidden=10, regularisation=1e-3),
+], ids=["rls", "elm"])
+def test_an_outlier_burst_is_refused(make):
+    u, y = arx_data(n=600, seed=3)
+    model = make().fit(u[:300], y[:300])
+    A = model.A_.copy()
+    model.update(100 * u[300:310], 100 * y[300:310])
+    assert model.frozen_ and model.freeze_reason_.startswith("outlier:")
+    assert np.array_equal(model.A_, A)
+    for i in range(310, 600, 10):
+        model.update(u[i:i + 10], y[i:i + 10])
+    # The burst did not send the model away (unguarded, the ELM's diag(A) reaches ~3-30).
+    assert np.max(np.abs(np.diag(model.A_) - np.diag(A_TRUE))) < 0.3
+
+
+def test_misconfiguration_raises_at_construction():
+    with pytest.raises(ValueError, match="The 'regularisation' parameter of LeastSquares must"):
+        LeastSquares(regularisation=-1)
+    with pytest.raises(ValueError, match="The 'window' parameter of PredictionErrorSS must"):
+        PredictionErrorSS(window=1)
+    with pytest.raises(ValueError, match="The 'forgetting' parameter of RecursiveLeastSquares"):
+        RecursiveLeastSquares(forgetting=0.0)
+    with pytest.raises(ValueError, match="The 'outlier_threshold' parameter of "
+                                         "ExtremeLearningMachine"):
+        ExtremeLearningMachine(outlier_threshold=0.5)
+    # A window shorter than the regressors can never be identified from.
+    with pytest.raises(ValueError, match=r"The 'window' parameter of LeastSquares must be at "
+                                         r"least 8 samples"):
+        LeastSquares(window=5).check_dimensions(4, 3)
+    LeastSquares(window=8).check_dimensions(4, 3)
+
+
+# ----------------------------------------------------------------------------- grey box
+def _grey_box_data(true_system, n=200, seed=40):
+    """Open-loop ΔPc PRBS through the true system plus a constant load 0.05 pu in area 1."""
+    rng = np.random.default_rng(seed)
+    u = np.repeat(rng.choice([-0.1, 0.1], size=(n // 5 + 1, 3)), 5, axis=0)[:n]
+    A, Bc, Bl, _ = true_system.matrices()
+    sys_d = control.c2d(control.ss(A, np.hstack([Bc, Bl]), np.eye(12), 0), 0.1, method="zoh")
+    x = np.zeros(12)
+    y = np.zeros((n, 3))
+    load = np.array([0.05, 0.0, 0.0])
+    for k in range(n):
+        y[k] = x[2::4]
+        x = sys_d.A @ x + sys_d.B @ np.r_[u[k], load]
+    return np.hstack([u, np.ones((n, 1))]), y
+
+
+def test_grey_box_recovers_the_physical_parameters_and_the_true_map():
+    from lfc.ident import GreyBoxAreaModel
+    from lfc.model import load_system
+
+    nominal = load_system("data/systems/three_area.toml")
+    true = nominal.with_areas(governor_time_constant=[0.09, 0.05, 0.08],
+                              inertia_2h=list(1.1 * nominal.parameter("inertia_2h")))
+    u, y = _grey_box_data(true)
+    gb = GreyBoxAreaModel(system=nominal, sample_time=0.1, noise_model="none").fit(u, y)
+    for name in ("governor_time_constant", "inertia_2h", "damping", "droop"):
+        np.testing.assert_allclose(gb.parameters_[name], true.parameter(name), rtol=1e-5)
+    # The loads are determined up to the conserved Σ ΔPtie mode (a constant tie offset acts
+    # like a load), so only their total effect is checked: the prediction below.
+    # Independent reference: python-control's ZOH of the true system, ΔPc -> Δf.
+    A, Bc, _, _ = true.matrices()
+    C = np.zeros((3, 12))
+    C[np.arange(3), 4 * np.arange(3) + 2] = 1.0
+    ref = control.c2d(control.ss(A, Bc, C, 0), 0.1, method="zoh")
+    model = gb.to_state_space(0.1)
+    np.testing.assert_allclose(model.A, ref.A, atol=1e-6)
+    np.testing.assert_allclose(model.B[:, :3], ref.B, atol=1e-6)
+    assert gb.excitation_ < 1e4
+    # One-step predictions are aligned as for the other identifiers.
+    pred = gb.predict(u, y)
+    np.testing.assert_allclose(pred[:-1], y[1:], atol=1e-6)
+
+
+def test_grey_box_validation():
+    from lfc.ident import GreyBoxAreaModel
+    from lfc.model import load_system
+
+    nominal = load_system("data/systems/three_area.toml")
+    with pytest.raises(TypeError, match="The 'system' parameter of GreyBoxAreaModel"):
+        GreyBoxAreaModel(system="three_area", sample_time=0.1)
+    with pytest.raises(ValueError, match="The 'parameters' parameter of GreyBoxAreaModel"):
+        GreyBoxAreaModel(system=nominal, sample_time=0.1, parameters=("inertia",))
+    with pytest.raises(ValueError, match="The 'noise_model' parameter of GreyBoxAreaModel"):
+        GreyBoxAreaModel(system=nominal, sample_time=0.1, noise_model="white")
+    with pytest.raises(ValueError, match="The 'sample_time' parameter of GreyBoxAreaModel"):
+        GreyBoxAreaModel(system=nominal, sample_time=0.0)
+    gb = GreyBoxAreaModel(system=nominal, sample_time=0.1)
+    with pytest.raises(ValueError, match="at least 3 input columns"):
+        gb.fit(np.ones((100, 2)), np.ones((100, 3)))

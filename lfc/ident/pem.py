@@ -40,6 +40,7 @@ from __future__ import annotations
 import warnings
 
 import numpy as np
+from numba import njit
 from scipy.optimize import least_squares
 
 from .base import Identifier, _check_int, equilibrated_condition
@@ -55,6 +56,34 @@ def _arx_lag_regressor(u, y, m):
     ys = [y[m - 1 - i: n - 1 - i] for i in range(m)]
     us = [u[m - 1 - i: n - 1 - i] for i in range(m)]
     return np.hstack(ys + us), y[m:]
+
+
+@njit(cache=True)
+def _predictor_outputs(F, Gw, X0, ny):
+    """ŷ[k+1] = C x̂[k+1] with x̂[k+1] = F x̂[k] + Gw[k] for a batch of predictors (compiled).
+
+    F (P, n, n) = A − K C, Gw (N, P, n) = B u[k] + K y[k], X0 (P, n) = x̂[0]; returns
+    (N − 1, P, ny). The recursion of eq. (4.38)'s predictor; compiled because it runs for
+    every residual and every finite-difference column (hundreds of times per update).
+    Overflow gives inf (no exception), handled by the caller.
+    """
+    n_next = Gw.shape[0] - 1
+    P, n = X0.shape
+    out = np.empty((n_next, P, ny))
+    X = X0.copy()
+    tmp = np.empty(n)
+    for k in range(n_next):
+        for p in range(P):
+            for i in range(n):
+                acc = Gw[k, p, i]
+                for j in range(n):
+                    acc += F[p, i, j] * X[p, j]
+                tmp[i] = acc
+            for i in range(n):
+                X[p, i] = tmp[i]
+            for i in range(ny):
+                out[k, p, i] = tmp[i]
+    return out
 
 
 def _spectral_radius(M):
@@ -116,6 +145,7 @@ class PredictionErrorSS(Identifier):
         self.max_nfev_update = max_nfev_update
         self.window = window
         self.max_condition = max_condition
+        self._validate_params()
 
     # ------------------------------------------------------------------ parameters
     def _validate_params(self):
@@ -196,15 +226,15 @@ class PredictionErrorSS(Identifier):
         Gw = np.einsum("pij,kj->kpi", G, w)  # (N, P, n): B u[k] + K y[k]
         X = np.broadcast_to(self._default_x0(y[0]), (P, self.n_states_)).copy() \
             if x0 is None else x0.copy()
-        n_steps = y.shape[0]
-        Yhat = np.empty((n_steps - 1, P, ny))
+        # x̂[k+1] = (A - K C) x̂[k] + B u[k] + K y[k],  ŷ[k+1] = C x̂[k+1]
+        Yhat = _predictor_outputs(np.ascontiguousarray(F), np.ascontiguousarray(Gw),
+                                  np.ascontiguousarray(X), ny)
         with np.errstate(all="ignore"):
-            for k in range(n_steps - 1):
-                X = np.einsum("pij,pj->pi", F, X) + Gw[k]  # x̂[k+1] = (A-KC) x̂ + B u + K y
-                Yhat[k] = X[:, :ny]  # ŷ[k+1] = C x̂[k+1]
             E = y[1:, None, :] - Yhat  # e[k+1] = y[k+1] - ŷ[k+1]
-        E = np.nan_to_num(E, nan=_BIG, posinf=_BIG, neginf=-_BIG)
-        np.clip(E, -_BIG, _BIG, out=E)
+        # The overflow guard is relative to the data, so that data of 1e200 are not clipped.
+        big = _BIG * max(1.0, float(np.max(np.abs(y))))
+        E = np.nan_to_num(E, nan=big, posinf=big, neginf=-big)
+        np.clip(E, -big, big, out=E)
         return E.transpose(1, 0, 2).reshape(P, -1)
 
     def _loss(self, theta, u, y):
@@ -251,18 +281,29 @@ class PredictionErrorSS(Identifier):
         theta1 = res.x
         loss1 = self._loss(theta1, u, y) if np.all(np.isfinite(theta1)) else np.inf
         accepted = bool(np.isfinite(loss1) and loss1 <= loss0 and self._stable(theta1))
-        self.initial_loss_ = loss0
+        with np.errstate(over="ignore"):
+            self.initial_loss_ = float(loss0 * np.float64(self._y_unit) ** 2)  # data units
         self.optimised_ = accepted
         return (theta1, loss1) if accepted else (theta0, loss0)
 
+    def _set_units(self, u, y):
+        """One scale for all inputs and one for all outputs, from the fit data: the
+        optimiser works on data of unit amplitude (its cost of 1e200 data would overflow)."""
+        self._u_unit = float(np.max(np.abs(u))) or 1.0
+        self._y_unit = float(np.max(np.abs(y))) or 1.0
+
     def _set_model(self, theta, loss, y0):
+        """Store θ (of the unit-scaled data) and the model in the data's units."""
         A, B, K, x0 = self._unpack_batch(theta[None, :])
+        ratio = self._y_unit / self._u_unit
         self.theta_ = theta.copy()
-        self.A_, self.B_, self.K_ = A[0], B[0], K[0]
-        self.x0_ = self._default_x0(y0) if x0 is None else x0[0].copy()
+        self.A_, self.B_, self.K_ = A[0], B[0] * ratio, K[0]
+        self.x0_ = (self._default_x0(y0 / self._y_unit) if x0 is None
+                    else x0[0].copy()) * self._y_unit
         self.C_ = self._C()
         self.D_ = np.zeros((self.n_outputs_, self.n_inputs_))
-        self.loss_ = loss
+        with np.errstate(over="ignore"):
+            self.loss_ = float(loss * np.float64(self._y_unit) ** 2)
         self.stable_ = _spectral_radius(self.A_) < 1.0
 
     # ------------------------------------------------------------------ fit / update
@@ -271,7 +312,9 @@ class PredictionErrorSS(Identifier):
         cond = equilibrated_condition(phi)
         if cond > self.max_condition:
             self._raise_poor(cond)
-        theta, loss = self._optimise(self._arx_init(u, y), u, y, int(self.max_nfev))
+        self._set_units(u, y)
+        us, ys = u / self._u_unit, y / self._y_unit
+        theta, loss = self._optimise(self._arx_init(us, ys), us, ys, int(self.max_nfev))
         self._set_model(theta, loss, y[0])
         self.excitation_ = cond
         if not self.stable_:
@@ -287,18 +330,19 @@ class PredictionErrorSS(Identifier):
         )
         u, y = self._u_buf, self._y_buf
         if u.shape[0] < self._min_steps(self.n_inputs_, self.n_outputs_):
-            return self._freeze(np.inf)
+            return self._freeze(np.inf, f"too few samples: {u.shape[0]} in the window")
         phi, _ = _arx_lag_regressor(u, y, self._m)
-        cond = max(self._chunk_excitation(phi, u_new.shape[0]), equilibrated_condition(phi))
+        cond = equilibrated_condition(phi)  # the rows the refit uses: the whole window
         if cond > self.max_condition:
-            return self._freeze(cond)
+            return self._freeze(cond, self._poor_reason(cond, f"the {len(phi)} rows the fit uses"))
+        u, y = u / self._u_unit, y / self._y_unit
         warm = self.theta_.copy()
         if self.estimate_initial_state:
             warm[-self.n_states_:] = self._default_x0(y[0])  # x̂[0] of the new window
         arx = self._arx_init(u, y)
         theta0 = warm if self._loss(warm, u, y) <= self._loss(arx, u, y) else arx
         theta, loss = self._optimise(theta0, u, y, int(self.max_nfev_update))
-        self._set_model(theta, loss, y[0])
+        self._set_model(theta, loss, y[0] * self._y_unit)
         return self._adapted(cond)
 
     # ------------------------------------------------------------------ predictor API

@@ -24,7 +24,8 @@ from threadpoolctl import ThreadpoolController
 from .._validation import check_positive
 from .compiled import DIVERGED, CompiledLaw, LinearController, LinearLaw
 from .disturbance import Disturbance, Zero
-from .plant import RECORD_SIGNALS, LinearPlant, Plant, SimulationDiverged
+from .plant import (RECORD_SIGNALS, IntervalMean, LinearPlant, Plant, SimulationDiverged,
+                    interval_mean)
 from .signals import SIGNALS
 from .trace import Trace
 
@@ -117,7 +118,7 @@ def _check_divergence(plant, block: np.ndarray, t: np.ndarray) -> None:
     A signal beyond the divergence bound is a diverging closed loop; a NaN or inf that
     appears while the previous row was within the bound came from the plant itself.
     """
-    bound = plant.divergence_bound if isinstance(plant, LinearPlant) else 1e6
+    bound = plant.divergence_bound
     bad = ~np.isfinite(block) | (np.abs(block) > bound)
     if np.any(bad):
         k, s, i = np.argwhere(bad)[0]
@@ -326,6 +327,15 @@ def _simulate(system, controller, disturbance, t_end, dt, plant, generation_rate
     return Trace(t, df, dpg, dpm, dptie, ace, u_applied, load, extras=extras, metadata=meta)
 
 
+def _with_interval_mean(plant, measurement, rows: np.ndarray):
+    """``measurement`` with the means of the signals over the sample that just ended
+    (``rows``: the recorded (ΔPg, ΔPm, Δf, ΔPtie) from its start to its end), for models
+    that want anti-aliased inputs (:class:`~lfc.sim.plant.IntervalMean`)."""
+    dpg, dpm, df, dptie = interval_mean(rows)
+    return measurement._replace(interval_mean=IntervalMean(
+        df=df, dPtie=dptie, ace=plant.area_control_error(df, dptie), dPm=dpm, dPg=dpg))
+
+
 def _generic_loop(plant, controller, load: np.ndarray, ratio: int, t: np.ndarray):
     """The reference loop: the controller is called at each sample, the plant advances the
     held control over the steps in between; every block is checked for divergence before
@@ -334,7 +344,7 @@ def _generic_loop(plant, controller, load: np.ndarray, ratio: int, t: np.ndarray
     record = np.empty((n_steps, 4, n_areas))
     u_applied = np.zeros((n_steps, n_areas))
     u = np.zeros(n_areas)
-    bound = plant.divergence_bound if isinstance(plant, LinearPlant) else 1e6
+    bound = plant.divergence_bound
     plant.reset()
     first = plant.measure()
     record[0] = np.stack([getattr(first, s) for s in RECORD_SIGNALS])
@@ -345,6 +355,8 @@ def _generic_loop(plant, controller, load: np.ndarray, ratio: int, t: np.ndarray
         k1 = min(k0 + stride, n_steps)
         if controller is not None:
             measurement = plant.measure()
+            if k0 > 0:
+                measurement = _with_interval_mean(plant, measurement, record[k0 - stride:k0 + 1])
             try:
                 request = controller.step(t[k0], measurement)
             except FloatingPointError:

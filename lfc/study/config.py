@@ -234,6 +234,7 @@ class IMCConfig(_Table):
     model_input: Literal["net_power", "control"] = "net_power"
     intercept: bool = True
     filter_time_constant: NonNegative = 0.0
+    measurement: Literal["interval_mean", "sample"] = "interval_mean"
 
 
 class LeastSquaresConfig(_Table):
@@ -270,8 +271,18 @@ class KalmanConfig(_Table):
     process_noise: NonNegative = 0.0
 
 
+class GreyBoxConfig(_Table):
+    """The interconnected areas from ΔPc to Δf in their physical parameters
+    (:class:`lfc.ident.GreyBoxAreaModel`); the IMC must use ``model_input = "control"``."""
+
+    kind: Literal["grey_box"]
+    window: Annotated[int, Field(ge=1, le=1_000_000)] | None = None
+    max_nfev: Count = 30
+    max_nfev_update: Count = 4
+
+
 IdentifierConfig = Annotated[
-    Union[LeastSquaresConfig, RLSConfig, PEMConfig, ELMConfig, KalmanConfig],
+    Union[LeastSquaresConfig, RLSConfig, PEMConfig, ELMConfig, KalmanConfig, GreyBoxConfig],
     Field(discriminator="kind")]
 
 

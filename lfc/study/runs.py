@@ -14,9 +14,10 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ..analysis.model_error import identification_data as _identification_data
+from ..control.imc import ModelUpdate
 from ..analysis import metrics
 from ..analysis.stats import Interval, mean_interval, paired_difference, verdict
-from ..control.imc import net_power
 from ..sim import disturbance as ld
 from ..sim.simulate import simulate
 
@@ -208,10 +209,10 @@ def compare(baseline_metrics: list, candidate_metrics: list, case: str | None = 
 
 
 def identification_data(trace, sample_time: float, *, intercept: bool = True):
-    """The identification data an IMC (``model_input="net_power"``) collects from a run.
-
-    Samples the trace at the controller's sample time: inputs ΔP = ΔPm − ΔPtie (the power
-    input of the swing equation, eq. 4.32), outputs Δf, as in the regressor (4.37).
+    """The identification data an IMC (``model_input="net_power"``, sampled measurement)
+    collects from a run: inputs ΔP = ΔPm − ΔPtie (eq. 4.32), outputs Δf, as in the regressor
+    (4.37); see :func:`lfc.analysis.model_error.identification_data` for the other inputs and
+    interval means.
 
     Returns
     -------
@@ -219,17 +220,8 @@ def identification_data(trace, sample_time: float, *, intercept: bool = True):
         With a constant last column when ``intercept``.
     y : ndarray (n_samples, n_areas)
     """
-    dt = float(trace.metadata.get("dt", trace.t[1] - trace.t[0]))
-    ratio = sample_time / dt
-    if sample_time <= 0 or abs(ratio - round(ratio)) > 1e-9:
-        raise ValueError("The 'sample_time' parameter of identification_data must be a positive "
-                         f"multiple of the plant step {dt:g} s. Got {sample_time!r} instead.")
-    k = int(round(ratio))
-    u = net_power(trace.dPm, trace.dPtie)[::k]
-    y = trace.df[::k].copy()
-    if intercept:
-        u = np.hstack([u, np.ones((len(u), 1))])
-    return u, y
+    return _identification_data(trace, sample_time, model_input="net_power",
+                                measurement="sample", intercept=intercept)
 
 
 def spectral_radius(identifier, sample_time: float) -> float:
@@ -278,37 +270,11 @@ def held_out_fit(identifier, train, validate, sample_time: float, *, window: int
                       spectral_radius(identifier, sample_time), len(u))
 
 
-@dataclass(frozen=True)
-class ModelUpdate:
-    """One re-identification of an IMC (an entry of ``IMC.model_updates_``).
-
-    Attributes
-    ----------
-    t : float
-        Time of the update [s].
-    parameters : ndarray
-        The internal model's A and B, flattened row by row (A first).
-    excitation : float
-        Condition number of the identification data (``inf`` before the first fit).
-    frozen : bool
-        True when the update kept the previous model (data too poor, or an unstable or
-        non-finite identified model).
-    """
-
-    t: float
-    parameters: np.ndarray
-    excitation: float
-    frozen: bool
-
-
 def model_updates(controller) -> list:
-    """The re-identification history of an IMC as :class:`ModelUpdate` entries.
-
-    ``lfc.control.IMC.model_updates_`` stores (t, parameters, excitation, frozen) tuples;
-    this is the one place that reads them, by position, and names the fields.
-    """
-    return [ModelUpdate(float(t), np.asarray(p), float(e), bool(f))
-            for t, p, e, f in controller.model_updates_]
+    """The re-identification history of an IMC: its
+    :class:`lfc.control.imc.ModelUpdate` entries (time, parameters, excitation, frozen,
+    decision, reason, redesign), read by name."""
+    return list(controller.model_updates_)
 
 
 def accepted_fraction(controller) -> float:
