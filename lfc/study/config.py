@@ -29,6 +29,7 @@ __all__ = [
     "Ch2Parameters", "Ch3Parameters", "PemParameters", "ElmParameters", "KalmanParameters",
     "Ch4Parameters",
     "NOTEBOOK_PARAMETERS", "MAX_PREDICTION_HORIZON", "MAX_SEEDS",
+    "AdaptationParameters",
 ]
 
 #: Largest accepted prediction horizon [samples]: the prediction matrices grow as Np², and
@@ -538,6 +539,26 @@ NOTEBOOK_PARAMETERS = {
     "ch4_imc_elm": ElmParameters,
     "ch4_kalman_identifier": KalmanParameters,
 }
+
+
+class AdaptationParameters(Ch4Parameters):
+    """``ch4_adaptation``: what every re-identification did, per case × identifier ×
+    scenario, and each model's error to the true plant."""
+
+    case_names: Annotated[list[PathStr], Field(min_length=1)]
+    identifier_names: Annotated[list[PathStr], Field(min_length=1)]
+    scenarios: Annotated[list[Literal["static", "adaptive"]], Field(min_length=1)]
+    horizon: Annotated[float, Field(gt=0, le=1e4, allow_inf_nan=False)]
+    # A grey-box batch fit needs more than the 5-s warm-up of data.
+    identifiability_lengths: Annotated[list[Annotated[float, Field(gt=5, le=1e4,
+                                                                   allow_inf_nan=False)]],
+                                       Field(min_length=1)]
+
+    def identifiers_used(self) -> list:
+        return [("identifier_names", name) for name in self.identifier_names]
+
+
+NOTEBOOK_PARAMETERS["ch4_adaptation"] = AdaptationParameters
 
 # Names an IPython kernel defines itself; everything else that is a plain value in the
 # notebook's namespace before the setup call came from the parameters cell or papermill.
