@@ -169,6 +169,10 @@ DEFAULTS = {
                                        published_dir="p", step_pu=0.6, spec_limit=0.5,
                                        cp_thesis_numerator=2.0, crossing_threshold=0.005,
                                        sweep_rate_weights=[1.0], sweep_sample_times=[0.1]),
+    "ch4_adaptation": dict(output_dir="x", fast=True, system_file="s", study_file="c", n_seeds=10,
+                           controller_name="mpc_pem", case_names=["pem_I", "pem_III"],
+                           identifier_names=["ls", "grey_box"], scenarios=["static", "adaptive"],
+                           horizon=15.0, identifiability_lengths=[10.0, 30.0]),
 }
 
 PARAMETER_CASES = [
@@ -183,6 +187,15 @@ PARAMETER_CASES = [
     ("ch3_load_frequency_control", "sweep_sample_times", [], "sweep_sample_times"),
     ("ch3_load_frequency_control", "fast", "True", "fast: must be true or false"),
     ("ch3_load_frequency_control", "experiment_fil", "e.toml", "'experiment_fil': unknown"),
+    ("ch4_adaptation", "scenario", ["static"], "'scenario': unknown parameter"),
+    ("ch4_adaptation", "scenarios", ["dynamic"], "scenarios[0]: must be one of"),
+    ("ch4_adaptation", "scenarios", [], "scenarios"),
+    ("ch4_adaptation", "case_names", "pem_I", "case_names"),
+    ("ch4_adaptation", "identifier_names", [""], "identifier_names[0]"),
+    ("ch4_adaptation", "horizon", 0.0, "horizon: must be > 0"),
+    ("ch4_adaptation", "horizon", float("nan"), "horizon: must be a finite number"),
+    ("ch4_adaptation", "identifiability_lengths", [5.0], "identifiability_lengths[0]: must be > 5"),
+    ("ch4_adaptation", "n_seeds", 1, "n_seeds: must be >= 2"),
 ]
 
 
