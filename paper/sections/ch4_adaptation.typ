@@ -41,13 +41,14 @@ Three changes make this possible; each is tested against the true plant
 #figure(image("../generated/ch4_adaptation/figures/fig_model_error.png", width: 100%),
   caption: [Error of each internal model to the true plant over time (a step at each accepted update; t = 0 is the nominal model). Dotted: the nominal ΔPc model.])
 
-*Case III.* The grey-box model's error to the true plant drops below the nominal model's
-(1.5 %) at the first update, and keeps falling. Tg is identified in every area, and every
-redesign is deployed. The first-order net-power models are now accepted at every update
+*Case III.* The grey-box model's error to the true plant drops at the first update orders
+of magnitude below the nominal model's (1.5 %), and stays there (adaptation table). Tg is
+identified in every area, and every redesign is deployed. The first-order net-power models are now accepted at every update
 (they froze from 6 s on before). They cannot see the mismatch, though: Tg does not enter
-the swing equation, so the true net-power map is the nominal one. Their error of about 3 %
-is the identification error of a model that has nothing to learn. The ELM's linearisation
-is non-physical, and every one of its redesigns is refused.
+the swing equation, so the true net-power map is the nominal one. The error of the linear
+ones (LS, RLS, PEM; a few per cent) is the identification error of a model that has nothing
+to learn. The ELM's linearisation is much further from that map and non-physical, and every
+one of its redesigns is refused.
 
 *Case I.* The load noise is an unmeasured input, and the data are closed-loop. Most
 first-order models are unstable (rejected). The few accepted ones are more than 100 % away
@@ -86,6 +87,6 @@ interval covers it.
 ŷ + (y − ŷ) = y. The IMC is then its inner controller for _any_ internal model, exact or
 deliberately wrong. This is property-tested over random stable models. In the static
 scenario, every F = 1 verdict therefore tests nothing about identification. Every Δf peak
-(0.3-0.5 s) and every ΔPm overshoot (0.46-0.78 s) precedes the first possible
-re-identification (0.9 s, one update period). No identifier can change an overshoot unless
+and every ΔPm overshoot precedes the first possible re-identification (about one update
+period after the step; peak-timing table). No identifier can change an overshoot unless
 a model is in hand before the step.
