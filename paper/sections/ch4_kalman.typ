@@ -28,13 +28,19 @@ over the areas.
 #figure(image("../generated/ch4_kalman_identifier/figures/fig_identifier_parameters.png", width: 100%),
   caption: [Diagonal model parameters over time for every identifier (case I, first seed).])
 
-*Discussion.* With Q = 0, the Kalman identifier reproduces RLS to rounding error (about
-10#super[−12]). The tracking variant ends up close to windowed LS. All linear identifiers
-reach one-step fits of about 57 %. Their free-run fits differ more: RLS and Kalman are the
-best linear models here, PEM the worst, and the ELM is the worst overall. A better fit does
-not give a better loop. With F = 1 the internal model acts on the loop only through the
-redesign, and the nominal stability check rejects almost every redesign. For LS, RLS and
-the two Kalman variants, one redesign was deployed in 1 of the 20 runs. PEM deployed about
-one per run, and the ELM never did. Only PEM changes the loop noticeably, and it makes the
-loop worse: larger overshoot, IAE, ISE and ITAE than the MPC. In case III every identifier
-freezes after the step has settled, and all loops equal the MPC.
+*Discussion.* With Q = 0, the Kalman identifier reproduces RLS to rounding error (the
+equivalence table gives the largest difference). The tracking variant ends up close to
+windowed LS. All linear identifiers reach one-step fits of about 57 %. Their free-run fits
+differ more: RLS and Kalman are the best linear models here, PEM the worst, and the ELM is
+the worst overall. A better fit does not give a better loop. With F = 1 the internal model
+acts on the loop only through the redesign. In case I most updates identify an unstable
+model and are rejected (the accepted fraction is a quarter to a third; the counts per
+update are in the adaptation section); from the accepted ones the linear identifiers deploy
+a few redesigns per run, and the ELM, whose linearisation is non-physical, none. The
+frequency overshoot is the MPC's for every identifier (the peaks precede the first update),
+while the redesigns of LS, RLS, PEM and the Kalman variants raise IAE, ISE and ITAE above
+the MPC's. In case III every update is accepted and the linear identifiers deploy a
+redesign at every update (the ELM none), yet every loop equals the MPC to the digits
+shown: the mismatch (Tg) does not enter the first-order model, whose identified maps stay
+within a few per cent of the nominal swing map (adaptation section), so the redesigns stay
+close to the nominal design.
