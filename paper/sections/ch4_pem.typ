@@ -8,8 +8,8 @@ every second (_static_ scenario), and the IMC-MPC whose MPC is redesigned from e
 accepted model (_adaptive_ scenario). Cases I and II: 20 seeds; case III: deterministic, one
 run. The IMC of Fig. 4.2 has no filter (F = 1). Then the IMC loop is the MPC loop, whatever
 the internal model: the inner controller sees $hat(y) + (y - hat(y)) = y$. Our static
-IMC-MPC reproduces the MPC to rounding error (the adaptation table gives the largest gap),
-so every static-scenario difference in the tables below is zero. Overshoot means max |Δf|
+IMC-MPC reproduces the MPC to rounding error (the notebook checks that the largest Δf gap
+is below 10#super[−12]), so every static-scenario difference in the tables below is zero. Overshoot means max |Δf|
 [Hz] (the frequency nadir) for the frequency and the largest excursion of ΔPm beyond the
 load step [pu] for the prime mover (definitions in the notes); σ is in the same units. With F = 1 the
 internal model can affect the loop only through the redesign of the adaptive scenario.
@@ -45,13 +45,15 @@ every interval and the static differences, which are all zero.
 ]
 
 *Adaptation.* The adaptation table gives, per case, the fraction of accepted PEM updates
-and the redesigns deployed per run. In case III the data carry no information once the
-step has settled, so the identifier freezes. The identified first-order model has a much
-larger damping than the nominal D (compare the identified and nominal diagonals in the
-figure below): sampled every 0.1 s, the net power ΔPm − ΔPtie is not constant over a
-sample, and the governor's droop response is absorbed into the identified damping. A
-redesign from such a model is deployed only if it stabilises the nominal plant, which is
-why deployed redesigns are rare.
+and the redesigns deployed per run. In cases I and II, with load noise, only part of the
+updates is accepted; in the runs of the adaptation section the others identify an unstable
+model and are rejected, and none is frozen. In case III every update is
+accepted and every redesign deployed, yet the loop equals the MPC's in Tables 4.1 and 4.2:
+the peaks come before the first update, and the governor mismatch does not enter the
+first-order model, so it has nothing to learn. The identified diagonals differ from the
+nominal ones (figure below): the net power is fed as its mean over each sample, and the
+remaining difference is the bias of least squares on closed-loop data (the 2H/D table of
+the adaptation section). A redesign is deployed only if it stabilises the nominal plant.
 
 #csv-table("/paper/generated/ch4_imc_pem/tables/adaptation.csv",
   caption: [Accepted model updates and deployed redesigns per 30-s run.])
@@ -82,7 +84,8 @@ scenarios. With F = 1, the static scenario is the MPC by construction. Most publ
 differences of cases I and II are in the fourth decimal, and the printed overshoots of the
 two controllers are equal in some cells, which is what an IMC without filter would give;
 case III's prime-mover overshoot (0.1004 against 0.1464 in area 1) is the exception our
-reading cannot produce. In the adaptive scenario the rare redesigns change the response;
-the paired differences of Tables 4.1 and 4.2 show in which cells they are resolved.
+reading cannot produce. In the adaptive scenario the redesigns change the response in cases I and II, and
+mostly for the worse (case II overshoot and σ); the paired differences of Tables 4.1 and
+4.2 show in which cells the change is resolved.
 Our absolute levels differ from the thesis's: the noise model, MPC horizon and weights,
 and the simulation length are open choices (see the notes on open choices).
