@@ -14,8 +14,8 @@ The key result is the adaptation table. The IMC accepts a new internal model onl
 linearisation at the nominal point is stable (the rule is the same for every identifier),
 and the adaptive scenario deploys a redesign only if the identified swing parameters are
 physical (a diagonal of A in (0, 1), of B positive) and the new design stabilises the
-nominal plant. The ELM's linearisation is never physical in our runs, so no ELM redesign is
-deployed (the adaptation section counts them as refused). The table gives the accepted fraction, the deployed redesigns and the largest gap between the
+nominal plant. No ELM redesign is deployed (in the runs of the adaptation section every
+one is refused as non-physical). The table gives the accepted fraction, the deployed redesigns and the largest gap between the
 IMC and MPC loops: with F = 1 and no deployed redesign, the adaptive IMC is the MPC to
 rounding error, and so are Tables 4.4 and 4.5.
 
