@@ -41,10 +41,14 @@ identifier is constructed, so a misconfigured identifier never reaches an online
 from __future__ import annotations
 
 import inspect
+import math
 import numbers
+from numbers import Integral, Real
 
 import control
 import numpy as np
+
+from .._validation import Interval, Options, validate_parameters
 
 from .._errors import PoorExcitation
 
@@ -152,44 +156,29 @@ def _fmt(x):
 
 
 # ----------------------------------------------------------------------------- validation
+def _closed(low_open: bool, high_open: bool) -> str:
+    return {(False, False): "both", (False, True): "left", (True, False): "right",
+            (True, True): "neither"}[(low_open, high_open)]
+
+
 def _check_real(owner, name, value, low=None, high=None, *, low_open=False, high_open=False,
                 allow_inf=False):
-    """Validate a real scalar parameter; error message in scikit-learn style."""
-    interval = (
-        ("(" if low_open else "[") + ("-inf" if low is None else f"{low:g}") + ", "
-        + ("inf" if high is None else f"{high:g}") + (")" if high_open else "]")
-    )
-    if isinstance(value, bool) or not isinstance(value, numbers.Real):
-        raise TypeError(
-            f"The '{name}' parameter of {owner} must be a float in {interval}. "
-            f"Got {value!r} instead."
-        )
-    v = float(value)
-    ok = not np.isnan(v) and (allow_inf or np.isfinite(v))
-    if ok and low is not None:
-        ok = v > low if low_open else v >= low
-    if ok and high is not None:
-        ok = v < high if high_open else v <= high
-    if not ok:
-        raise ValueError(
-            f"The '{name}' parameter of {owner} must be a float in {interval}. "
-            f"Got {value!r} instead."
-        )
-    return v
+    """A real scalar parameter in [low, high] (ends open as asked), through the package's one
+    constraint mechanism (:func:`lfc._validation.validate_parameters`); ``allow_inf`` also
+    admits +inf (e.g. "no cap")."""
+    constraints = [Interval(Real, low, high, closed=_closed(low_open, high_open))]
+    if allow_inf:
+        constraints.append(Options(float, {math.inf}))
+    return float(validate_parameters({name: constraints}, {name: value}, owner)[name])
 
 
 def _check_int(owner, name, value, low=None, *, allow_none=False):
-    """Validate an integer parameter (``None`` allowed when ``allow_none``)."""
-    if value is None and allow_none:
-        return None
-    what = f"an int >= {low}" if low is not None else "an int"
+    """An integer parameter >= ``low`` (``None`` allowed when ``allow_none``), through
+    :func:`lfc._validation.validate_parameters`."""
+    constraints = [Interval(Integral, low, None, closed="left")]
     if allow_none:
-        what += " or None"
-    if isinstance(value, bool) or not isinstance(value, numbers.Integral):
-        raise TypeError(f"The '{name}' parameter of {owner} must be {what}. Got {value!r} instead.")
-    if low is not None and value < low:
-        raise ValueError(f"The '{name}' parameter of {owner} must be {what}. Got {value!r} instead.")
-    return int(value)
+        constraints.append(None)
+    return validate_parameters({name: constraints}, {name: value}, owner)[name]
 
 
 def _as_2d(owner, name, a):
