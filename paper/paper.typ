@@ -38,6 +38,16 @@
 ).flatten()
 #let n-claims = all-claims.len() / 4
 #let n-confirmed = range(int(n-claims)).filter(i => all-claims.at(4 * i + 2) == "confirmed").len()
+// Chapter 4 decided across interpretations and against the oracle (ch4_verdicts notebook).
+#let ch4-final = {
+  let rows = csv-rows(gen + "ch4_verdicts/tables/claims_overview.csv")
+  let v = rows.first().position(h => h == "verdict")
+  rows.slice(1).map(r => r.at(v))
+}
+#let n-ch4 = ch4-final.len()
+#let n-ch4-refuted = ch4-final.filter(v => v.starts-with("refuted")).len()
+#let n-ch4-confirmed = ch4-final.filter(v => v.starts-with("confirmed")).len()
+#let n-ch4-none = ch4-final.filter(v => v.starts-with("not confirmed")).len()
 
 #align(center)[
   #text(size: 16pt, weight: "bold", title)
@@ -57,9 +67,13 @@
   intervals. Choices the thesis leaves open are made on stated principles, never tuned toward
   the published values, and listed in the reproduction notes with the errata we found. Of the
   #int(n-claims) claims of the case studies, #n-confirmed are confirmed by the regenerated
-  numbers (Section 5); in particular, with the IMC structure of Fig. 4.2 and no filter the
+  numbers (@sec-claims); in particular, with the IMC structure of Fig. 4.2 and no filter the
   IMC-MPC is algebraically the MPC, so the chapter-4 improvements cannot be reproduced
-  without choices the thesis does not state.
+  without choices the thesis does not state. Decided across the documented interpretations
+  and against an oracle with perfect knowledge of the plant, #n-ch4-refuted of the #n-ch4
+  chapter-4 claims on Tables 4.1-4.5 promise more than the oracle can deliver, #n-ch4-confirmed
+  #if n-ch4-confirmed == 1 [is] else [are] confirmed under at least one interpretation and
+  #n-ch4-none #if n-ch4-none == 1 [is] else [are] confirmed under none (@sec-ch4).
 ]
 
 = Introduction and scope
@@ -84,7 +98,7 @@ The three-area system of the case studies (thesis Table 3.1):
 = Load frequency control (thesis chapter 3)
 #include "sections/ch3.typ"
 
-= Adaptive IMC (thesis chapter 4)
+= Adaptive IMC (thesis chapter 4) <sec-ch4>
 #include "sections/ch4_pem.typ"
 #include "sections/ch4_elm.typ"
 #include "sections/ch4_kalman.typ"
@@ -96,7 +110,7 @@ The three-area system of the case studies (thesis Table 3.1):
 = Robustness to plant perturbations (our extension)
 #include "sections/robustness.typ"
 
-= Claims and verdicts
+= Claims and verdicts <sec-claims>
 
 Every qualitative claim of chapters 3 and 4, with the verdict the regenerated numbers give
 (the evidence is in the tables of the sections above). For the chapter-4 claims the verdict

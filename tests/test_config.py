@@ -36,6 +36,9 @@ def test_ch4_file_builds_every_identifier(three_area):
         build_identifier(study, name, system=three_area, sample_time=0.1)
     with pytest.raises(ValueError, match="identifiers.grey_box: a grey-box identifier needs"):
         build_identifier(study, "grey_box")
+    with pytest.raises(ExperimentFileError, match='imc.model_input: .* needs model_input = "control"'):
+        build_imc(study, three_area, "mpc_pem", "grey_box")
+    assert build_imc(study, three_area, "mpc_pem", "grey_box", model_input="control").identifier
     assert isinstance(build_identifier(study, "ls"), LeastSquares)
     elm = build_identifier(study, "elm", seed_offset=3)
     assert isinstance(elm, ExtremeLearningMachine) and elm.seed == 3

@@ -171,6 +171,11 @@ def build_imc(study, system, controller_name: str, identifier_name: str | None, 
     model = nominal_internal_model(system, inner.sample_time, options.model_input)
     identifier, intercept = None, options.intercept
     if identifier_name is not None:
+        if study.identifier(identifier_name).kind == "grey_box" and options.model_input != "control":
+            raise ExperimentFileError(
+                f"{study.path}: imc.model_input: the grey-box identifier "
+                f"'{identifier_name}' models ΔPc -> Δf and needs model_input = \"control\", "
+                f"got {options.model_input!r}")
         identifier = build_identifier(study, identifier_name, seed_offset=seed, system=system,
                                       sample_time=inner.sample_time)
         intercept = intercept and study.uses_intercept(identifier_name)
