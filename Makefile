@@ -53,6 +53,9 @@ $(ENV_STAMP): environment.txt pyproject.toml
 
 notebooks: $(NB_STAMPS)
 
+# The chapter-4 sweep's Parquet cache, shared by `make paper` and `make sweep`.
+SWEEP_CACHE := $(abspath $(BUILD))/sweep
+$(BUILD)/%.stamp: export LFC_SWEEP_CACHE = $(SWEEP_CACHE)
 $(BUILD)/%.stamp: notebooks/%.ipynb $(LFC_SOURCES) $(DATA_FILES) $(ENV_STAMP)
 	@$(PY) -m lfc._build run $< --build-dir $(BUILD) $(NBFLAGS)
 
@@ -70,7 +73,7 @@ SWEEP_MODE ?= default
 .PHONY: sweep
 sweep: $(ENV_STAMP)
 	@echo "== sweep: mode $(SWEEP_MODE) -> $(BUILD)/sweep"
-	$(PY) -m lfc.study.sweep --force --mode $(SWEEP_MODE) --cache $(BUILD)/sweep
+	$(PY) -m lfc.study.sweep --force --mode $(SWEEP_MODE) --cache $(SWEEP_CACHE)
 
 test: $(ENV_STAMP)
 	@echo "== test: pytest"

@@ -373,3 +373,13 @@ def test_a_grey_box_without_the_control_input_fails_when_planned(tmp_path):
                                                 r"the grey_box identifier 'grey_box' needs "
                                                 r"imc.model_input = 'control'"):
         sw.plan(sweep, "fast", code_hash="x")
+
+
+def test_cache_directory_is_shared_by_make_through_the_environment(tmp_path, monkeypatch):
+    from lfc.study.sweep import CACHE_ENV, cache_directory
+    monkeypatch.delenv(CACHE_ENV, raising=False)
+    out = tmp_path / ".tmp" / "ch4_verdicts"
+    assert cache_directory("", out) == tmp_path / ".tmp" / "sweep"      # private, e.g. tests
+    monkeypatch.setenv(CACHE_ENV, str(tmp_path / "sweep"))
+    assert cache_directory("", out) == tmp_path / "sweep"                # make paper / make sweep
+    assert cache_directory(str(tmp_path / "mine"), out) == tmp_path / "mine"

@@ -55,13 +55,16 @@ from .config import SWEEP_MODES, StudyFile, load_study
 from .runs import response_metrics, run_case
 from .oracle import cell_bound, claim_bound, oracle_imc, oracle_mpc
 
-__all__ = ["MODES", "SweepFileError", "load_sweep", "Interpretation", "Plan", "plan", "run_one",
+__all__ = ["MODES", "CACHE_ENV", "cache_directory", "SweepFileError", "load_sweep", "Interpretation", "Plan", "plan", "run_one",
            "run_key", "source_hash", "run_sweep", "SweepResult", "published_cells",
            "claim_verdicts", "oracle_cells", "claims_overview", "adaptation_counts",
            "verdict_tables", "oracle_bounds_figure", "claims_figure", "SCHEDULER_ENV", "main"]
 
 #: Environment variable holding the address of an existing Dask scheduler.
 SCHEDULER_ENV = "LFC_DASK_SCHEDULER"
+#: Environment variable naming the sweep cache; the Makefile sets it to ``build/sweep`` for
+#: ``make paper`` and ``make sweep`` so that both share one cache.
+CACHE_ENV = "LFC_SWEEP_CACHE"
 #: Sweep modes of :func:`plan` (declared with the notebook parameters).
 MODES = SWEEP_MODES
 #: Prefix of the cached count of the frozen updates of one reason (its kind, e.g. "data too
@@ -715,6 +718,16 @@ class _Cache:
 def _describe(run) -> str:
     extra = f", {run['identifier']} {run['scenario']}" if run["role"] == "imc" else ""
     return f"{run['role']} {run['controller']} on {run['case']}, seed {run['seed']}{extra}"
+
+
+def cache_directory(cache_dir: str, output_root) -> Path:
+    """Where the sweep cache lives: ``cache_dir`` if given, else ``$LFC_SWEEP_CACHE``, else
+    a ``sweep`` folder beside the notebook's outputs (a private cache, e.g. in the tests)."""
+    if cache_dir:
+        return Path(cache_dir)
+    if os.environ.get(CACHE_ENV):
+        return Path(os.environ[CACHE_ENV])
+    return Path(output_root).parent / "sweep"
 
 
 def run_sweep(the_plan: Plan, cache_dir, *, scheduler: str | None = None,
