@@ -3,6 +3,8 @@
 import control
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from lfc.ident import (
     ExtremeLearningMachine,
@@ -305,6 +307,66 @@ def test_pem_update_warm_start_is_bounded_and_not_worse():
         assert np.max(np.abs(np.linalg.eigvals(pem.A_ - pem.K_ @ pem.C_))) < 1.0
     assert pem.n_updates_ == 50 and pem.n_frozen_ == 0
     assert pem._u_buf.shape == (300, 3)
+
+
+def central_difference_jacobian(fun, theta, h=1e-6):
+    """∂fun/∂θ by central differences, column by column (independent of the sensitivity
+    recursion)."""
+    cols = []
+    for i in range(theta.size):
+        step = np.zeros_like(theta)
+        step[i] = h * max(1.0, abs(theta[i]))
+        cols.append((fun(theta + step) - fun(theta - step)) / (2.0 * step[i]))
+    return np.column_stack(cols)
+
+
+def random_stable_pem_parameters(pem, rng):
+    """θ of a random model whose predictor F = A - K C is stable (ρ < 0.95), as packed."""
+    n, ny, nu = pem.n_states_, pem.n_outputs_, pem.n_inputs_
+    C = pem._C()
+    while True:
+        F_col = 0.4 * rng.standard_normal((n, ny))
+        F = np.zeros((n, n))
+        F[:, :ny] = F_col
+        F[np.arange(n - ny), np.arange(ny, n)] = 1.0  # observer form: F keeps A's shape
+        if np.max(np.abs(np.linalg.eigvals(F))) < 0.95:
+            break
+    K = 0.5 * rng.standard_normal((n, ny))
+    A = F + K @ C
+    B = rng.standard_normal((n, nu))
+    return pem._pack(A, B, K, rng.standard_normal(n))
+
+
+@settings(max_examples=12, deadline=None)
+@given(seed=st.integers(0, 2**31 - 1), m=st.sampled_from([1, 2]),
+       estimate_x0=st.booleans())
+def test_pem_jacobian_matches_central_differences(seed, m, estimate_x0):
+    rng = np.random.default_rng(seed)
+    u, y = armax_data(n=200, seed=seed % 1000)
+    pem = PredictionErrorSS(n_states=3 * m, estimate_initial_state=estimate_x0,
+                            max_nfev=1).fit(u, y)
+    theta = random_stable_pem_parameters(pem, rng)
+    u_, y_ = u[:60], y[:60]
+    J = pem._jacobian(theta, u_, y_)
+    J_fd = central_difference_jacobian(lambda th: pem._errors(th, u_, y_), theta)
+    assert J.shape == (59 * 3, theta.size)
+    assert np.linalg.norm(J - J_fd) <= 1e-6 * np.linalg.norm(J_fd)
+    np.testing.assert_allclose(J, J_fd, rtol=1e-5, atol=1e-7 * np.max(np.abs(J_fd)))
+
+
+@pytest.mark.parametrize("n_states", [3, 6])
+def test_pem_fit_with_exact_jacobian_equals_finite_difference_fit(monkeypatch, n_states):
+    # The Jacobian only steers the optimiser: the fitted model is the one a
+    # finite-difference Jacobian finds (the previous implementation's), to optimiser accuracy.
+    u, y = armax_data(n=600, seed=4)
+    exact = PredictionErrorSS(n_states=n_states).fit(u, y)
+    monkeypatch.setattr(PredictionErrorSS, "_jacobian", lambda self, th, u_, y_:
+                        central_difference_jacobian(lambda t: self._errors(t, u_, y_), th))
+    fd = PredictionErrorSS(n_states=n_states).fit(u, y)
+    assert exact.optimised_ and fd.optimised_
+    assert exact.loss_ == pytest.approx(fd.loss_, rel=1e-6)
+    for name in ("A_", "B_", "K_"):
+        np.testing.assert_allclose(getattr(exact, name), getattr(fd, name), atol=1e-4)
 
 
 # ----------------------------------------------------------------------------- ELM

@@ -6,7 +6,9 @@ innovations model
     x̂[k+1] = A x̂[k] + B u[k] + K e[k],   ŷ[k] = C x̂[k],   e[k] = y[k] - ŷ[k]
 
 i.e. x̂[k+1] = (A - K C) x̂[k] + B u[k] + K y[k], is fitted by minimising the sum of squared
-prediction errors V_N = Σ_k ||e[k]||² (4.38) with ``scipy.optimize.least_squares``.
+prediction errors V_N = Σ_k ||e[k]||² (4.38) with ``scipy.optimize.least_squares``
+and the exact Jacobian of the errors (the sensitivity recursion of the predictor, see
+:func:`_prediction_errors`).
 
 Parameterisation (identifiable)
 -------------------------------
@@ -59,31 +61,91 @@ def _arx_lag_regressor(u, y, m):
 
 
 @njit(cache=True)
-def _predictor_outputs(F, Gw, X0, ny):
-    """ŷ[k+1] = C x̂[k+1] with x̂[k+1] = F x̂[k] + Gw[k] for a batch of predictors (compiled).
+def _prediction_errors(theta, u, y, x0, n_states, estimate_x0, with_jacobian, big):
+    """One-step prediction errors of eq. (4.38) and, optionally, their exact Jacobian (compiled).
 
-    F (P, n, n) = A − K C, Gw (N, P, n) = B u[k] + K y[k], X0 (P, n) = x̂[0]; returns
-    (N − 1, P, ny). The recursion of eq. (4.38)'s predictor; compiled because it runs for
-    every residual and every finite-difference column (hundreds of times per update).
-    Overflow gives inf (no exception), handled by the caller.
+    θ is packed as ``PredictionErrorSS._pack``: the free columns A[:, :ny], B and K
+    (row-major), then x̂[0] if ``estimate_x0`` (else x̂[0] = ``x0``). A is in block
+    observer form (identity blocks above the diagonal) and C = [I 0]. The predictor
+    x̂[k+1] = F x̂[k] + B u[k] + K y[k], F = A − K C, gives the errors
+    e[k+1] = y[k+1] − C x̂[k+1], k = 0..N−2, returned flat as E ((N − 1) ny,).
+
+    With ``with_jacobian`` also J ((N − 1) ny, n_par) = ∂e/∂θ, exact, by the sensitivity
+    recursion of the predictor: S[k] = ∂x̂[k]/∂θ (n_states, n_par),
+
+        S[k+1] = F S[k] + (∂A − ∂K C) x̂[k] + ∂B u[k] + ∂K y[k],   ∂e[k+1] = −C S[k+1],
+
+    where ∂A_ij x̂ = x̂_j e_i, ∂B_ij u = u_j e_i and ∂K_ij (y − C x̂) = (y_j − x̂_j) e_i;
+    S[0] is the identity on the x̂[0] block (zero without it). Entries that overflow (an
+    unstable trial predictor) are set to ±``big`` (nan to +big), so the optimiser sees a
+    huge cost instead of inf or nan.
     """
-    n_next = Gw.shape[0] - 1
-    P, n = X0.shape
-    out = np.empty((n_next, P, ny))
-    X = X0.copy()
-    tmp = np.empty(n)
-    for k in range(n_next):
-        for p in range(P):
+    n_steps, ny = y.shape
+    nu = u.shape[1]
+    n = n_states
+    o_b = n * ny
+    o_k = o_b + n * nu
+    o_x = o_k + n * ny
+    n_par = o_x + (n if estimate_x0 else 0)
+    F = np.zeros((n, n))
+    B = np.empty((n, nu))
+    K = np.empty((n, ny))
+    for i in range(n):
+        for j in range(ny):
+            K[i, j] = theta[o_k + i * ny + j]
+            F[i, j] = theta[i * ny + j] - K[i, j]  # A - K C with C = [I 0]
+        for j in range(nu):
+            B[i, j] = theta[o_b + i * nu + j]
+    for i in range(n - ny):  # identity super-diagonal blocks (observer form)
+        F[i, i + ny] = 1.0
+    x = np.empty(n)
+    for i in range(n):
+        x[i] = theta[o_x + i] if estimate_x0 else x0[i]
+    n_jac = n_par if with_jacobian else 0
+    E = np.empty((n_steps - 1) * ny)
+    J = np.empty(((n_steps - 1) * ny, n_jac))
+    x_next = np.empty(n)
+    S = np.zeros((n, n_jac))
+    S_next = np.empty((n, n_jac))
+    if with_jacobian and estimate_x0:
+        for i in range(n):
+            S[i, o_x + i] = 1.0
+    for k in range(n_steps - 1):
+        for i in range(n):
+            acc = 0.0
+            for j in range(n):
+                acc += F[i, j] * x[j]
+            for j in range(nu):
+                acc += B[i, j] * u[k, j]
+            for j in range(ny):
+                acc += K[i, j] * y[k, j]
+            x_next[i] = acc
+        if with_jacobian:
             for i in range(n):
-                acc = Gw[k, p, i]
-                for j in range(n):
-                    acc += F[p, i, j] * X[p, j]
-                tmp[i] = acc
-            for i in range(n):
-                X[p, i] = tmp[i]
+                for p in range(n_par):
+                    acc = 0.0
+                    for j in range(n):
+                        acc += F[i, j] * S[j, p]
+                    S_next[i, p] = acc
+                for j in range(ny):
+                    S_next[i, i * ny + j] += x[j]
+                    S_next[i, o_k + i * ny + j] += y[k, j] - x[j]
+                for j in range(nu):
+                    S_next[i, o_b + i * nu + j] += u[k, j]
             for i in range(ny):
-                out[k, p, i] = tmp[i]
-    return out
+                for p in range(n_par):
+                    J[k * ny + i, p] = -S_next[i, p]
+            S, S_next = S_next, S
+        for i in range(ny):
+            E[k * ny + i] = y[k + 1, i] - x_next[i]
+        x, x_next = x_next, x
+    for a in (E, J.reshape(-1)):
+        for i in range(a.size):
+            if a[i] != a[i] or a[i] > big:  # nan, +inf or too large
+                a[i] = big
+            elif a[i] < -big:
+                a[i] = -big
+    return E, J
 
 
 def _spectral_radius(M):
@@ -107,8 +169,8 @@ class PredictionErrorSS(Identifier):
     estimate_initial_state : bool, default False
         Also estimate x̂[0]. Otherwise x̂[0] = C^+ y[0] = [y[0]; 0], which gives e[0] = 0.
     max_nfev : int, default 200
-        Function evaluations of the optimiser in :meth:`fit` (finite-difference Jacobian
-        evaluations not counted).
+        Function evaluations of the optimiser in :meth:`fit` (Jacobian evaluations, exact by
+        the sensitivity recursion, not counted).
     max_nfev_update : int, default 20
         Function evaluations per :meth:`update` (a bounded cost every second).
     window : int or None, default None
@@ -214,31 +276,17 @@ class PredictionErrorSS(Identifier):
         return x0
 
     # ------------------------------------------------------------------ predictor
-    def _residuals_batch(self, thetas, u, y):
-        """Prediction errors e[1..N-1] for a batch of parameter vectors, (P, (N-1) ny)."""
-        ny = self.n_outputs_
-        A, B, K, x0 = self._unpack_batch(thetas)
-        P = thetas.shape[0]
-        F = A.copy()
-        F[:, :, :ny] -= K  # A - K C with C = [I 0]
-        G = np.concatenate([B, K], axis=2)
-        w = np.hstack([u, y])
-        Gw = np.einsum("pij,kj->kpi", G, w)  # (N, P, n): B u[k] + K y[k]
-        X = np.broadcast_to(self._default_x0(y[0]), (P, self.n_states_)).copy() \
-            if x0 is None else x0.copy()
-        # x̂[k+1] = (A - K C) x̂[k] + B u[k] + K y[k],  ŷ[k+1] = C x̂[k+1]
-        Yhat = _predictor_outputs(np.ascontiguousarray(F), np.ascontiguousarray(Gw),
-                                  np.ascontiguousarray(X), ny)
-        with np.errstate(all="ignore"):
-            E = y[1:, None, :] - Yhat  # e[k+1] = y[k+1] - ŷ[k+1]
+    def _errors(self, theta, u, y, with_jacobian=False):
+        """Prediction errors e[1..N-1] ((N-1) ny,) of θ and, optionally, their exact
+        Jacobian ((N-1) ny, n_par), by :func:`_prediction_errors`."""
         # The overflow guard is relative to the data, so that data of 1e200 are not clipped.
         big = _BIG * max(1.0, float(np.max(np.abs(y))))
-        E = np.nan_to_num(E, nan=big, posinf=big, neginf=-big)
-        np.clip(E, -big, big, out=E)
-        return E.transpose(1, 0, 2).reshape(P, -1)
+        E, J = _prediction_errors(theta, u, y, self._default_x0(y[0]), self.n_states_,
+                                  self.estimate_initial_state, with_jacobian, big)
+        return (E, J) if with_jacobian else E
 
     def _loss(self, theta, u, y):
-        return float(np.mean(self._residuals_batch(theta[None, :], u, y) ** 2))
+        return float(np.mean(self._errors(theta, u, y) ** 2))
 
     def _arx_init(self, u, y):
         """ARX(m) least-squares estimate in observer form with K = [A_1; ...; A_m]."""
@@ -259,20 +307,21 @@ class PredictionErrorSS(Identifier):
         F = A[0] - K[0] @ self._C()
         return _spectral_radius(A[0]) < 1.0 and _spectral_radius(F) < 1.0
 
+    def _jacobian(self, theta, u, y):
+        """Exact Jacobian ∂e/∂θ ((N-1) ny, n_par) of the prediction errors (sensitivity
+        recursion of :func:`_prediction_errors`)."""
+        return self._errors(theta, u, y, with_jacobian=True)[1]
+
     def _optimise(self, theta0, u, y, max_nfev):
         """Refine θ0 by least squares on the stacked prediction errors (4.38)."""
         loss0 = self._loss(theta0, u, y)
         n_par = theta0.size
 
         def fun(th):
-            return self._residuals_batch(th[None, :], u, y)[0]
+            return self._errors(th, u, y)
 
         def jac(th):
-            # Forward differences, all perturbed predictors run in one batched recursion.
-            h = np.sqrt(np.finfo(float).eps) * np.maximum(1.0, np.abs(th))
-            batch = np.vstack([th, th + np.diag(h)])
-            R = self._residuals_batch(batch, u, y)
-            return ((R[1:] - R[0]) / h[:, None]).T
+            return self._jacobian(th, u, y)
 
         n_res = (y.shape[0] - 1) * self.n_outputs_
         method = "lm" if n_res >= n_par else "trf"
