@@ -191,16 +191,18 @@ class ExtremeLearningMachine(Identifier):
                 cond, "the forgetting-weighted information matrix"))
         lam = float(self.forgetting)
         H = self._hidden(x)
-        outlier = self._outlier_reason((target - H @ self.beta_) / self._y_peak, lam)
+        prior_error = target - H @ self.beta_  # a-priori errors of the new rows
+        outlier = self._outlier_reason(prior_error / self._y_peak, lam)
         if outlier is not None:
             return self._freeze(cond, outlier)
         P = self.P_
         PHt = P @ H.T
-        S = lam * np.eye(H.shape[0]) + H @ PHt
+        S = H @ PHt
+        S.flat[:: S.shape[0] + 1] += lam  # λI + H P H'
         gain = np.linalg.solve(S, PHt.T).T  # P H' (λI + H P H')^{-1}
         P_new = (P - gain @ PHt.T) / lam  # P ← (P - P H'(λI + HPH')^{-1} H P)/λ
         P_new = _cap_covariance(P_new, float(self.max_covariance))
-        beta = self.beta_ + P_new @ H.T @ (target - H @ self.beta_)  # OS-ELM step
+        beta = self.beta_ + P_new @ (H.T @ prior_error)  # OS-ELM step
         if not (np.all(np.isfinite(beta)) and np.all(np.isfinite(P_new))):
             # numerical trouble: keep the previous network
             return self._freeze(np.inf, "numerical failure: non-finite OS-ELM estimate")
@@ -234,9 +236,7 @@ class ExtremeLearningMachine(Identifier):
         B : ndarray (n_outputs, n_inputs)
         """
         self._check_fitted()
-        x = self._operating_point(y0, u0)
-        h = self._hidden(x[None, :])[0]
-        J = ((self.beta_.T * self._dg(h)) @ self.input_weights_.T) / self.input_scale_
+        J, _ = self._jacobian_and_output(self._operating_point(y0, u0))
         ny = self.n_outputs_
         return J[:, :ny].copy(), J[:, ny:].copy()
 
@@ -258,17 +258,23 @@ class ExtremeLearningMachine(Identifier):
             raise ValueError("The operating point of linearise contains NaN or inf.")
         return x
 
+    def _jacobian_and_output(self, x):
+        """∂f/∂x (n_outputs, n_outputs + n_inputs) and f(x) at one checked point x."""
+        h = self._hidden(x[None, :])[0]
+        J = ((self.beta_.T * self._dg(h)) @ self.input_weights_.T) / self.input_scale_
+        return J, h @ self.beta_
+
     def _set_linear(self, y0=None, u0=None):
         y0 = np.zeros(self.n_outputs_) if y0 is None else y0
         u0 = np.zeros(self.n_inputs_) if u0 is None else u0
-        # A_ must exist for _check_fitted inside linearise.
-        self.A_ = getattr(self, "A_", np.zeros((self.n_outputs_, self.n_outputs_)))
-        A, B = self.linearise(y0, u0)
         x = self._operating_point(y0, u0)
+        J, f = self._jacobian_and_output(x)
+        ny = self.n_outputs_
+        A, B = J[:, :ny].copy(), J[:, ny:].copy()
         self.A_, self.B_ = A, B
         self.C_ = np.eye(self.n_outputs_)
         self.D_ = np.zeros((self.n_outputs_, self.n_inputs_))
-        self.offset_ = self._forward(x[None, :])[0] - A @ y0 - B @ u0
+        self.offset_ = f - A @ y0 - B @ u0
 
     def to_state_space(self, dt, *, y0=None, u0=None):
         """Linearised discrete state space x+ = A x + B u, y = x at an operating point.
