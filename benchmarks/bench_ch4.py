@@ -3,7 +3,10 @@
 Baseline measured in the same run: the plain Laguerre MPC on the same case and seed. Also
 printed: the ratio against the thesis's CPU times (MPC 1.5509 s, adaptive IMC 6.6927 s for
 ELM case I, Intel i7 2.9 GHz, MATLAB 2016a, Sec. 4.5.2) and the time per re-identification.
-Target: the adaptive IMC case at least 20x faster than the thesis's 6.69 s. Prints only.
+Named baselines for PEM and ELM: the same IMC with the identifier as it was before the exact
+PEM Jacobian (``bench_ident.previous_identifier``), printed as "... previous"; the
+last column of its rows is the speed-up of the current implementation over it. Targets (issue
+9): adaptive IMC-ELM 30-s case <= 20 ms, adaptive IMC-PEM <= 150 ms. Prints only.
 """
 
 from __future__ import annotations
@@ -14,6 +17,7 @@ from pathlib import Path
 import numpy as np
 
 import lfc
+from bench_ident import previous_identifier
 from lfc.study.build import build_controller, build_imc
 from lfc.study.config import load_study
 from lfc.study.runs import run_case
@@ -35,6 +39,8 @@ def main():
     system = lfc.load_system(ROOT / "data" / "systems" / "three_area.toml")
     study = load_study(ROOT / "data" / "experiments" / "ch4.toml", n_areas=system.n_areas)
     t_end = study.simulation.t_end
+    previous_classes = {"pem": previous_identifier("pem", "PredictionErrorSS"),
+                        "elm": previous_identifier("elm", "ExtremeLearningMachine")}
     print(f"adaptive IMC-MPC, {t_end:g} s per run, best of 3 (seed 0)")
     print(f"{'case':8s} {'controller':28s} {'total [s]':>10s} {'per re-id [ms]':>15s} "
           f"{'vs MPC':>8s} {'thesis 6.69 s / ours':>21s}")
@@ -46,18 +52,29 @@ def main():
         print(f"{case:8s} {'MPC (baseline)':28s} {base:10.3f} {'':>15s} {1.0:8.2f} "
               f"{THESIS_MPC / base:20.0f}x (vs 1.55 s)")
         for ident in idents:
-            for scenario in ("static", "adaptive"):
+            variants = [(ident, scenario, False) for scenario in ("static", "adaptive")]
+            if ident in previous_classes:
+                variants.append((ident, "adaptive", True))
+            exact_time = None
+            for ident_, scenario, previous in variants:
                 holder = {}
 
                 def run():
-                    imc = build_imc(study, system, mpc_name, ident, scenario=scenario)
+                    imc = build_imc(study, system, mpc_name, ident_, scenario=scenario)
+                    if previous:
+                        imc.identifier = previous_classes[ident_](**imc.identifier.get_params())
                     holder["imc"] = imc
                     return run_case(study, system, case, imc)
 
                 total, _ = timed(run)
                 per = 1e3 * float(np.mean(holder["imc"].reidentification_times_))
-                print(f"{case:8s} {('IMC ' + ident + ' ' + scenario):28s} {total:10.3f} "
-                      f"{per:15.2f} {total / base:8.2f} {THESIS_IMC / total:20.0f}x")
+                label = f"IMC {ident_} {scenario}" + (" previous" if previous else "")
+                ratio = (f"{total / exact_time:19.1f}x (vs current)" if previous
+                         else f"{THESIS_IMC / total:20.0f}x")
+                print(f"{case:8s} {label:28s} {total:10.3f} {per:15.2f} {total / base:8.2f} "
+                      f"{ratio}")
+                if scenario == "adaptive" and not previous:
+                    exact_time = total
 
 
 if __name__ == "__main__":
