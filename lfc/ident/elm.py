@@ -236,9 +236,8 @@ class ExtremeLearningMachine(Identifier):
         B : ndarray (n_outputs, n_inputs)
         """
         self._check_fitted()
-        J, _ = self._jacobian_and_output(self._operating_point(y0, u0))
-        ny = self.n_outputs_
-        return J[:, :ny].copy(), J[:, ny:].copy()
+        A, B, _ = self._linearisation(self._operating_point(y0, u0))
+        return A, B
 
     def _operating_point(self, y0, u0):
         y0 = np.asarray(y0, dtype=float).reshape(-1)
@@ -258,19 +257,18 @@ class ExtremeLearningMachine(Identifier):
             raise ValueError("The operating point of linearise contains NaN or inf.")
         return x
 
-    def _jacobian_and_output(self, x):
-        """∂f/∂x (n_outputs, n_outputs + n_inputs) and f(x) at one checked point x."""
+    def _linearisation(self, x):
+        """∂f/∂y, ∂f/∂u and f(x) of the network (4.39) at one checked point x = [y; u],
+        from a single pass through the hidden layer."""
         h = self._hidden(x[None, :])[0]
         J = ((self.beta_.T * self._dg(h)) @ self.input_weights_.T) / self.input_scale_
-        return J, h @ self.beta_
+        ny = self.n_outputs_
+        return J[:, :ny].copy(), J[:, ny:].copy(), h @ self.beta_
 
     def _set_linear(self, y0=None, u0=None):
         y0 = np.zeros(self.n_outputs_) if y0 is None else y0
         u0 = np.zeros(self.n_inputs_) if u0 is None else u0
-        x = self._operating_point(y0, u0)
-        J, f = self._jacobian_and_output(x)
-        ny = self.n_outputs_
-        A, B = J[:, :ny].copy(), J[:, ny:].copy()
+        A, B, f = self._linearisation(self._operating_point(y0, u0))
         self.A_, self.B_ = A, B
         self.C_ = np.eye(self.n_outputs_)
         self.D_ = np.zeros((self.n_outputs_, self.n_inputs_))
