@@ -12,6 +12,10 @@
   csv(bytes(kept.join("\n")))
 }
 
+// Long identifiers in cells (filter_time_constant=0.2) get break opportunities after '_', '='
+// and '/', so that narrow columns wrap instead of overflowing into their neighbours.
+#let breakable(cell) = cell.replace("_", "_\u{200B}").replace("=", "=\u{200B}").replace("/", "/\u{200B}")
+
 // Render a CSV file as a table with a bold, repeated header row.
 // `columns` defaults to one auto column per header field; other named arguments
 // (`align`, `stroke`, `inset`, ...) go to `table`. With a caption, the table is wrapped
@@ -31,8 +35,8 @@
     ),
     inset: (x: 5pt, y: 3pt),
     ..args.named(),
-    table.header(..header.map(h => strong(h))),
-    ..body.flatten(),
+    table.header(..header.map(h => strong(breakable(h)))),
+    ..body.flatten().map(breakable),
   )
   if caption == none {
     tbl
