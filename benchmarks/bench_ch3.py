@@ -53,12 +53,16 @@ def us(x):
     return f"{1e6 * x:8.1f} us"
 
 
-def main():
+def sequence_case():
+    """The 300 s Table 3.6 sequence case of ch3.toml: system, experiment, dt, t_end, load."""
     system = lfc.load_system(ROOT / "data" / "systems" / "three_area.toml")
     exp = load_experiment(ROOT / "data" / "experiments" / "ch3.toml")
-    dt = exp.simulation.dt
-    t_end = exp.simulation.t_end_sequence
     dist = lfc.disturbance.sequence(TABLE_3_6.T, exp.simulation.sequence_period)
+    return system, exp, exp.simulation.dt, exp.simulation.t_end_sequence, dist
+
+
+def main():
+    system, exp, dt, t_end, dist = sequence_case()
     n = system.n_areas
 
     print(f"Sequence case (Table 3.6), t_end = {t_end:g} s, dt = {dt:g} s, best of {REPEATS}")

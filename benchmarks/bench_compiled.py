@@ -34,9 +34,8 @@ import lfc
 from lfc.analysis.closed_loop import closed_loop_matrix
 from lfc.model import zoh
 from lfc.study.build import build_controller
-from lfc.study.config import load_experiment
 
-from bench_ch3 import REPEATS, ROOT, TABLE_3_6, THESIS_CPU  # same baselines as bench_ch3
+from bench_ch3 import REPEATS, ROOT, THESIS_CPU, sequence_case  # same baselines as bench_ch3
 
 N_BATCH = 1000
 
@@ -112,11 +111,7 @@ def compile_cost():
 
 
 def main():
-    system = lfc.load_system(ROOT / "data" / "systems" / "three_area.toml")
-    exp = load_experiment(ROOT / "data" / "experiments" / "ch3.toml")
-    dt = exp.simulation.dt
-    t_end = exp.simulation.t_end_sequence
-    dist = lfc.disturbance.sequence(TABLE_3_6.T, exp.simulation.sequence_period)
+    system, exp, dt, t_end, dist = sequence_case()
     print(f"300 s Table 3.6 sequence, dt = {dt:g} s ({int(t_end / dt):,} steps), best of "
           f"{REPEATS}; numba {numba.__version__}")
 

@@ -33,6 +33,7 @@ from lfc.model.machine import _MACHINE_CONSTRAINTS, load_machine
 from lfc.model.system import PARAMETER_RANGES
 from lfc.sim import Trace
 from lfc.sim import disturbance as ld
+from toml_text import toml_value
 
 ROOT = Path(__file__).resolve().parents[1]
 SYSTEM_TEXT = (ROOT / "data" / "systems" / "three_area.toml").read_text()
@@ -76,20 +77,7 @@ def _parameter_error(exc: Exception, owner: str) -> None:
 
 
 # ------------------------------------------------------------------ TOML writing
-def _toml_value(v) -> str:
-    if isinstance(v, bool):
-        return "true" if v else "false"
-    if isinstance(v, int):
-        return str(v)
-    if isinstance(v, float):
-        return "nan" if math.isnan(v) else ("inf" if v > 0 else "-inf") if math.isinf(v) else repr(v)
-    if isinstance(v, str):
-        return json.dumps(v)                         # a TOML basic string
-    if isinstance(v, list):
-        return "[" + ", ".join(_toml_value(x) for x in v) + "]"
-    if v is None:
-        return '""'                                  # TOML has no null; an empty string
-    raise TypeError(v)
+_toml_value = toml_value
 
 
 def _toml(top: dict, tables: dict, arrays: dict) -> str:

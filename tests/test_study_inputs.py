@@ -17,25 +17,13 @@ from hypothesis import strategies as st
 
 from lfc.study.config import (NOTEBOOK_PARAMETERS, ExperimentFileError, NotebookParameterError,
                               load_experiment, load_study, notebook_parameters)
+from toml_text import toml_value
 
 DATA = Path(__file__).resolve().parents[1] / "data" / "experiments"
 CH3, CH4 = DATA / "ch3.toml", DATA / "ch4.toml"
 
 
-def _toml_value(v):
-    if isinstance(v, bool):
-        return "true" if v else "false"
-    if isinstance(v, int):
-        return str(v)
-    if isinstance(v, float):
-        return "nan" if math.isnan(v) else ("inf" if v > 0 else "-inf") if math.isinf(v) else repr(v)
-    if isinstance(v, str):
-        return json.dumps(v, ensure_ascii=False)
-    if isinstance(v, list):
-        return "[" + ", ".join(_toml_value(x) for x in v) + "]"
-    if isinstance(v, dict):
-        return "{" + ", ".join(f"{json.dumps(k, ensure_ascii=False)} = {_toml_value(x)}" for k, x in v.items()) + "}"
-    raise TypeError(v)
+_toml_value = toml_value
 
 
 def dump_toml(data: dict, prefix: str = "") -> str:
