@@ -181,3 +181,53 @@ def test_first_update_time_is_when_the_first_update_happens(three_area):
                   identifier=LeastSquares(), warmup=warmup)
         lfc.simulate(three_area, imc, dist, t_end=4.0)
         assert imc.model_updates_[0].t == pytest.approx(imc.first_update_time())
+
+
+def swing_equation_zoh(system, dt):
+    """Per-area ZOH discretisation (a, b) of 2H sΔf = ΔP − D Δf (2.11), by scipy."""
+    from scipy.signal import cont2discrete
+    out = []
+    for m, d in zip(system.parameter("inertia_2h"), system.parameter("damping")):
+        a, b, *_ = cont2discrete((np.array([[-d / m]]), np.array([[1 / m]]), np.eye(1),
+                                  np.zeros((1, 1))), dt, method="zoh")
+        out.append((a[0, 0], b[0, 0]))
+    return np.array(out)
+
+
+def test_interval_mean_estimate_is_the_swing_response_to_the_load(three_area):
+    # With the exact net-power model (4.32) fed the interval means, d̂ = y − ŷ is the swing
+    # equation's response to the load alone, sampled at the controller instants: ΔPm and
+    # ΔPtie are measured, only ΔPL is not. The reference is the swing equation driven by
+    # −ΔPL alone, discretised by scipy at the plant step. A one-sample shift of the model
+    # input (or the start-of-interval sample) misses it by > 0.1 Hz; the interval-mean
+    # approximation of the convolution leaves 3e-4 Hz.
+    dist = lfc.disturbance.step([0.2] * 3) + lfc.disturbance.noise(0.1, seed=2, n_areas=3)
+    imc = IMC(pi(three_area), nominal_internal_model(three_area, TS), three_area.bias,
+              filter_time_constant=0.7, measurement="interval_mean")
+    trace = lfc.simulate(three_area, imc, dist, t_end=20.0)
+    d_hat = trace.extras["imc/disturbance_estimate"]
+    dt = trace.t[1] - trace.t[0]
+    ref = np.zeros_like(trace.df)
+    for i, (a, b) in enumerate(swing_equation_zoh(three_area, dt)):
+        for j in range(1, len(trace.t)):
+            ref[j, i] = a * ref[j - 1, i] - b * trace.dPL[j - 1, i]
+    samples = np.round(d_hat.t / dt).astype(int)
+    assert np.max(np.abs(ref)) > 1.0                      # the load response is large
+    np.testing.assert_allclose(d_hat.values, ref[samples], atol=2e-3)
+    assert np.max(np.abs(trace.u)) > 0.1                  # the controller did act meanwhile
+
+
+@pytest.mark.parametrize("load", [[0.2, 0.2, 0.2], [0.2, -0.1, 0.05]])
+def test_interval_mean_regression_recovers_the_swing_equation(three_area, load):
+    # The identifier's rows pair Δf[k] with the mean of ΔP over [t_k, t_k+1]: on noise-free
+    # data, least squares (with the constant regressor for the load step) must return the
+    # exact ZOH swing equation (scipy), diagonal A and B, off-diagonals zero. Any one-sample
+    # misalignment of the regressor, or the start-of-interval sample, misses by > 0.03.
+    imc = IMC(pi(three_area), nominal_internal_model(three_area, TS), three_area.bias,
+              identifier=LeastSquares(window=300), warmup=5.0, filter_time_constant=0.5,
+              measurement="interval_mean")
+    lfc.simulate(three_area, imc, lfc.disturbance.step(load), t_end=7.0)
+    assert [e.decision for e in imc.model_updates_] == ["accepted"] * 3
+    ab = swing_equation_zoh(three_area, TS)
+    np.testing.assert_allclose(imc.model.A, np.diag(ab[:, 0]), atol=2e-3)
+    np.testing.assert_allclose(imc.model.B, np.diag(ab[:, 1]), atol=2e-3)
