@@ -78,8 +78,8 @@ improvements.
 
 *Why the filtered runs nearly diverge.* With λ > 0 and interval means, the mean Δf overshoot
 of case I is 4.5–8 Hz (static: 6.5, 8.0, 7.3 Hz at λ = 0.2 s; 5.0, 6.7, 5.1 Hz at 0.5 s;
-4.5, 4.7, 4.5 Hz at 1 s, areas 1–3), and the 95 % intervals reach below zero because a few
-of the 6 seeds exceed 10 Hz while others stay under 1 Hz. With the start-of-interval sample
+4.5, 4.7, 4.5 Hz at 1 s, areas 1–3), and the 95 % intervals reach below zero because the seeds
+spread widely: at λ = 0.5 s three of the 6 exceed 10 Hz and one stays under 1 Hz. With the start-of-interval sample
 (`measurement = "sample"`, the former reading) the same runs give 0.8–1.1 Hz at λ = 0.2 s,
 1.6–1.8 Hz at 0.5 s and 2.5–3.0 Hz at 1 s. The static and adaptive scenarios hardly
 differ, so the redesign is not the cause. Neither is an error in the interval-mean bookkeeping:
