@@ -42,7 +42,9 @@ def best_run(system, make_controller, disturbance, t_end, dt):
     for _ in range(REPEATS):
         c = make_controller()
         start = time.perf_counter()
-        tr = lfc.simulate(system, c, disturbance, t_end=t_end, dt=dt)
+        # The generic loop calls the controller at every sample, as the thesis's simulation
+        # does; bench_compiled.py times the compiled path.
+        tr = lfc.simulate(system, c, disturbance, t_end=t_end, dt=dt, path="generic")
         wall = time.perf_counter() - start
         if wall < best:
             best, trace, ctrl = wall, tr, c
@@ -65,7 +67,8 @@ def main():
     system, exp, dt, t_end, dist = sequence_case()
     n = system.n_areas
 
-    print(f"Sequence case (Table 3.6), t_end = {t_end:g} s, dt = {dt:g} s, best of {REPEATS}")
+    print(f"Sequence case (Table 3.6), t_end = {t_end:g} s, dt = {dt:g} s, best of {REPEATS}, "
+          f"generic loop")
     print(f"{'controller':<44}{'wall [s]':>10}{'thesis [s]':>12}{'speed-up':>10}"
           f"{'in ctrl':>9}")
     results = {}
