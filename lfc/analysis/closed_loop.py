@@ -13,6 +13,25 @@ from ..model.discretise import zoh
 
 __all__ = ["closed_loop_matrix", "closed_loop_radius"]
 
+#: ZOH plants of the last few (system, sample time) pairs: an adaptive redesign checks every
+#: new design against the same plant, whose discretisation need not be repeated.
+_PLANT_CACHE: dict = {}
+_PLANT_CACHE_SIZE = 8
+
+
+def _discrete_plant(system, sample_time):
+    """``(Ad, Bd, C)`` of ``system`` at ``sample_time`` (ZOH of (3.12)), memoised on the
+    matrices' contents so a changed system is never served a stale plant."""
+    A, Bc, _, C = system.matrices()
+    key = (A.shape, A.tobytes(), Bc.shape, Bc.tobytes(), float(sample_time))
+    hit = _PLANT_CACHE.get(key)
+    if hit is None:
+        Ad, Bd = zoh(A, Bc, sample_time)
+        if len(_PLANT_CACHE) >= _PLANT_CACHE_SIZE:
+            _PLANT_CACHE.pop(next(iter(_PLANT_CACHE)))
+        hit = _PLANT_CACHE[key] = (Ad, Bd, C)
+    return hit
+
 
 def closed_loop_matrix(system, controller) -> np.ndarray:
     """Closed-loop matrix of [x; ξ], eq. (4.21) with a dynamic controller.
@@ -20,8 +39,7 @@ def closed_loop_matrix(system, controller) -> np.ndarray:
     Plant x+ = Ad x + Bd u (ZOH of (3.12) at the controller's sample time), controller
     ξ+ = Ak ξ + Bk x, u = Ck ξ + Dk x from ``controller.as_state_space``.
     """
-    A, Bc, _, C = system.matrices()
-    Ad, Bd = zoh(A, Bc, controller.sample_time)
+    Ad, Bd, C = _discrete_plant(system, controller.sample_time)
     Ak, Bk, Ck, Dk = controller.as_state_space(C[:system.n_areas])
     return np.block([[Ad + Bd @ Dk, Bd @ Ck], [Bk, Ak]])
 

@@ -69,6 +69,15 @@ def augment_incremental(Ad, Bd, Cd, *, augmentation: str = "velocity"):
         (n + p, n + p), (n + p, m), (p, n + p) for ``"velocity"``.
     """
     A, B, C = state_space_matrices("augment_incremental", Ad, Bd, Cd)
+    if augmentation not in _AUGMENTATIONS:
+        require(False, "augmentation", "augment_incremental", f"one of {_AUGMENTATIONS}",
+                augmentation)
+    return _augment(A, B, C, augmentation)
+
+
+def _augment(A, B, C, augmentation):
+    """:func:`augment_incremental` of matrices already checked (float arrays of matching
+    shapes, a known augmentation), as :meth:`_PredictiveController.set_models` has them."""
     n, m, p = A.shape[0], B.shape[1], C.shape[0]
     if augmentation == "input":
         A_aug = np.block([[A, B], [np.zeros((m, n)), np.eye(m)]])      # (4.6)
@@ -78,9 +87,6 @@ def augment_incremental(Ad, Bd, Cd, *, augmentation: str = "velocity"):
         A_aug = np.block([[A, np.zeros((n, p))], [C @ A, np.eye(p)]])  # Wang (2009) eq. 1.4
         B_aug = np.vstack([B, C @ B])
         C_aug = np.hstack([np.zeros((p, n)), np.eye(p)])
-    else:
-        require(False, "augmentation", "augment_incremental", f"one of {_AUGMENTATIONS}",
-                augmentation)
     return A_aug, B_aug, C_aug
 
 
@@ -302,7 +308,8 @@ class _PredictiveController(Controller, LinearController):
         return [d.K for d in self._designs]
 
     def _design(self, A, B, C) -> _Design:
-        A_aug, B_aug, C_aug = augment_incremental(A, B, C, augmentation=self.augmentation)
+        # A, B, C were checked by set_models; the augmentation by the constructor.
+        A_aug, B_aug, C_aug = _augment(A, B, C, self.augmentation)
         d = self._parametrise(A_aug, B_aug, C_aug)
         d.E = 0.5 * (d.E + d.E.T)
         chol = scipy.linalg.cho_factor(d.E, lower=True)
