@@ -1,14 +1,13 @@
 """The fast paths of the adaptive IMC-MPC reproduce the straightforward computations.
 
-Three shortcuts serve the adaptive IMC (issue 9): the MPC redesign augments the models
+Two shortcuts serve the redesign of the adaptive IMC (issue 9): the MPC augments the models
 ``set_models`` has already checked without checking them again (``lfc.control.mpc._augment``),
-:func:`lfc.analysis.closed_loop.closed_loop_radius` memoises the ZOH plant it checks every
-new design against, and :meth:`lfc.control.imc.IMC._switch_model` replays a new internal
-model from plain arrays. The reference is each computation done the long way — the checks of
-the public :func:`lfc.control.mpc.augment_incremental`, the plant discretised on every call,
-the replay through the ``control.StateSpace`` attributes — selected inside the test, so the
-comparison is always against today's arithmetic; the shortcuts do the same floating-point
-operations, so the traces must agree to the bit (the issue asks for <= 1e-12).
+and :func:`lfc.analysis.closed_loop.closed_loop_radius` memoises the ZOH plant it checks every
+new design against. The reference is each computation done the long way — the checks of the
+public :func:`lfc.control.mpc.augment_incremental`, the plant discretised on every call —
+selected inside the test, so the comparison is always against today's arithmetic; the
+shortcuts do the same floating-point operations, so the traces must agree to the bit (the
+issue asks for <= 1e-12).
 """
 
 from pathlib import Path
@@ -18,7 +17,6 @@ import pytest
 
 import lfc
 from lfc.analysis import closed_loop
-from lfc.control.imc import IMC
 from lfc.control import mpc as mpc_module
 from lfc._validation import state_space_matrices
 from lfc.model.discretise import zoh
@@ -29,16 +27,6 @@ from lfc.study.runs import run_case
 ROOT = Path(__file__).resolve().parents[1]
 
 
-def _literal_switch_model(self, model, u, y, lag=0):
-    # x ← A x + B u[k], one sample at a time, from the state matching y at the replay start.
-    start = max(0, len(u) - 1 - self.replay_samples)
-    x = np.linalg.pinv(model.C) @ y[start]
-    for k in range(start, len(u) - 1 + lag):
-        x = model.A @ x + model.B @ u[k]
-    self.model = model
-    self._x = x
-
-
 def _uncached_plant(system, sample_time):
     A, Bc, _, C = system.matrices()
     return (*zoh(A, Bc, sample_time), C)
@@ -46,7 +34,7 @@ def _uncached_plant(system, sample_time):
 
 @pytest.fixture
 def literal(monkeypatch):
-    """Switch the three shortcuts off: validating augmentation, fresh ZOH, literal replay."""
+    """Switch the two shortcuts off: validating augmentation, fresh ZOH."""
     unchecked = mpc_module._augment
 
     def validating(A, B, C, augmentation):
@@ -56,7 +44,6 @@ def literal(monkeypatch):
     def apply():
         monkeypatch.setattr(mpc_module, "_augment", validating)
         monkeypatch.setattr(closed_loop, "_discrete_plant", _uncached_plant)
-        monkeypatch.setattr(IMC, "_switch_model", _literal_switch_model)
     return apply
 
 

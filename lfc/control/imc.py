@@ -485,10 +485,9 @@ class IMC(Controller):
         # seen. Without lag the last row is the current sample, whose input has not been
         # applied yet; with lag (interval means) every row's input has been applied.
         start = max(0, len(u) - 1 - self.replay_samples)
-        A, B = np.asarray(model.A), np.asarray(model.B)
         x = np.linalg.pinv(model.C) @ y[start]
         for k in range(start, len(u) - 1 + lag):
-            x = A @ x + B @ u[k]
+            x = model.A @ x + model.B @ u[k]
         self.model = model
         self._x = x
 
