@@ -797,8 +797,11 @@ def run_sweep(the_plan: Plan, cache_dir, *, scheduler: str | None = None,
                 client, label = Client(address), address
             else:
                 n = int(n_workers or os.cpu_count() or 1)
+                # Workers' logs stay quiet: a heartbeat racing the cluster's shutdown is logged
+                # as an ERROR although nothing failed; a run that fails still raises through
+                # its future, and a dead worker's runs are retried by the scheduler.
                 cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True,
-                                       dashboard_address=None, silence_logs=logging.ERROR)
+                                       dashboard_address=None, silence_logs=logging.CRITICAL)
                 client, label = Client(cluster), f"LocalCluster ({n} workers)"
             futures = {client.submit(_guarded, run, the_plan.runs[k], key=f"lfc-run-{k}",
                                      pure=False): k for k in todo}
