@@ -26,6 +26,7 @@ from __future__ import annotations
 import numpy as np
 from ..analysis import metrics
 from ..analysis.controllability import controllability_rank, uncontrollable_modes
+from ..model.system import STATE_NAMES
 from ..sim.simulate import simulate
 from .build import build_controller
 
@@ -310,6 +311,30 @@ def comparison_table(res: dict, published_props: dict, published_perf: dict):
             row += [src[col][i], float(res["primary"][q][i]), float(res["alternative"][q][i])]
         rows.append(row)
     return header, rows
+
+
+#: Column headers of the chapter-3 tables written by the notebook.
+CONTROLLABILITY_HEADER = ["model", "n_states", "rank_A", "rank_controllability",
+                          "uncontrollable_modes"]
+CROSSING_SUMMARY_HEADER = ["controller", "definition", "periods_with_crossing", "total_crossings"]
+CPU_HEADER = ["controller", "thesis_s", "ours_wall_s", "ours_controller_s", "ours_over_thesis",
+              "controller_calls"]
+SENSITIVITY_HEADER = ["rate_weight", "sample_time", "Np", "default", "C1", "C2", "C3", "C4", "C5",
+                      "C6", "C8", "max_abs_df", "mean_Cp"]
+
+
+def tie_invariant_summary(system) -> str:
+    """The uncontrollable mode of the interconnection and why (Sec. 3.5): Σ ΔPtie is
+    conserved, so the row vector selecting every area's ΔPtie annihilates A and B_c."""
+    A, Bc, _, _ = system.matrices()
+    w = np.tile([float(s == "dPtie") for s in STATE_NAMES], system.n_areas)
+    return (f"uncontrollable eigenvalue(s): {np.round(uncontrollable_modes(A, Bc), 12)} | "
+            f"max |1_tie^T A|, |1_tie^T B_c|: {np.abs(w @ A).max()} {np.abs(w @ Bc).max()}")
+
+
+def crossing_header(n_periods: int = 5) -> list:
+    """Header of ``crossings_0005.csv``: one count column per disturbance period."""
+    return ["controller", "definition", "area"] + [f"period_{k}" for k in range(1, n_periods + 1)]
 
 
 COMPARISON_NOTE = ("pub: thesis as printed; rep: primary definitions; alt: alternative "
