@@ -66,6 +66,15 @@ class Controller:
         """One-line description printed in traces and in the paper."""
         return f"{type(self).__name__}(Ts={self.sample_time:g} s)"
 
+    def extras(self) -> dict:
+        """Extra time series for the trace (name -> :class:`lfc.sim.Series`); none by default."""
+        return {}
+
+    @property
+    def seeds(self) -> list[int]:
+        """Seeds of the controller's random components (none by default), for the trace."""
+        return []
+
     def reset(self) -> None:
         """Return the controller to its initial condition and clear its timings."""
         self.compute_times_ = []

@@ -75,6 +75,7 @@ import numpy as np
 
 from .._validation import check_positive
 from .._errors import PoorExcitation
+from ..model.system import area_control_error
 from ..sim.trace import Series
 from .base import Controller, Measurement
 
@@ -266,7 +267,7 @@ class IMC(Controller):
 
     @property
     def seeds(self):
-        return list(getattr(self.identifier, "seeds", [])) + list(getattr(self.controller, "seeds", []))
+        return list(getattr(self.identifier, "seeds", [])) + list(self.controller.seeds)
 
     def first_update_time(self) -> float:
         """Time [s] of this IMC's first re-identification, from its configuration.
@@ -311,6 +312,9 @@ class IMC(Controller):
         self.model_fit_: list[tuple[float, np.ndarray]] = []
         self.n_redesigns_ = 0
         self._d_hat_log: list[tuple[float, np.ndarray]] = []
+        # constant over a run: computed once, not at every sample
+        self._gain = self._filter_gain()
+        self._lag_samples = self._lag()
 
     # -- the IMC law ------------------------------------------------------------------------
     def _filter_gain(self) -> float:
@@ -320,7 +324,7 @@ class IMC(Controller):
 
     def _compute(self, t: float, m: Measurement) -> np.ndarray:
         A, B, C = self.model.A, self.model.B, self.model.C
-        lag = self._lag()
+        lag = self._lag_samples
         if lag and self._k > 0:
             if m.interval_mean is None:
                 raise ValueError("IMC(measurement='interval_mean') needs the interval means of "
@@ -336,12 +340,9 @@ class IMC(Controller):
         y_model = C @ self._x
         d_hat = m.df - y_model                                        # d̂ = y − G u (Fig. 4.2)
         self._d_hat_log.append((t, d_hat))
-        g = self._filter_gain()
-        self._d_filtered = self._d_filtered + g * (d_hat - self._d_filtered)   # F d̂
+        self._d_filtered = self._d_filtered + self._gain * (d_hat - self._d_filtered)   # F d̂
         df_seen = y_model + self._d_filtered
-        seen = Measurement(df=df_seen, dPtie=m.dPtie, ace=m.dPtie + self.bias * df_seen,
-                           dPm=m.dPm, dPg=m.dPg, neighbour_df=m.neighbour_df,
-                           interval_mean=m.interval_mean)
+        seen = m._replace(df=df_seen, ace=area_control_error(m.dPtie, df_seen, self.bias))
         u = self.controller.step(t, seen)
         p = u if self.model_input == "control" else net_power(m.dPm, m.dPtie)
         if self.identifier is not None:

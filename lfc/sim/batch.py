@@ -218,7 +218,7 @@ def _one(system, controller, disturbance, t, dt, grc, limits, path, plants):
     values = dict(zip(("dPg", "dPm", "df", "dPtie", "ace"), sig), u=u, dPL=load)
     meta = {"system": system.name, "plant": plant.describe(),
             "disturbance": disturbance.describe(), "controller": name,
-            "seeds": list(disturbance.seeds) + list(getattr(controller, "seeds", [])),
+            "seeds": list(disturbance.seeds) + list(controller.seeds),
             "dt": dt, "t_end": float(t[-1]), "wall_time": time.perf_counter() - start,
             "controller_compute_time": float("nan") if controller is not None else 0.0,
             "path": "compiled"}

@@ -297,9 +297,9 @@ def _simulate(system, controller, disturbance, t_end, dt, plant, generation_rate
     t = np.arange(n_steps) * dt
     load = disturbance.sample(t)
     check_load(load, t, disturbance, n_areas)
+    name = controller.describe() if controller is not None else "none"
     start = time.perf_counter()
     if law is not None:
-        name = controller.describe() if controller is not None else "none"
         out, u_applied = run_compiled(plant, law, load, ratio, controller is not None, t, name)
         dpg, dpm, df, dptie, ace = out
     else:
@@ -311,11 +311,11 @@ def _simulate(system, controller, disturbance, t_end, dt, plant, generation_rate
     if controller is not None:
         compute_time = float(np.sum(controller.compute_times_)) if law is None else float("nan")
     meta = {
-        "system": getattr(system, "name", None) if system is not None else None,
+        "system": system.name if system is not None else None,
         "plant": plant.describe(),
         "disturbance": disturbance.describe(),
-        "controller": controller.describe() if controller is not None else "none",
-        "seeds": list(disturbance.seeds) + list(getattr(controller, "seeds", [])),
+        "controller": name,
+        "seeds": list(disturbance.seeds) + (list(controller.seeds) if controller is not None else []),
         "dt": dt,
         "t_end": float(t[-1]),
         "wall_time": wall,
@@ -323,7 +323,7 @@ def _simulate(system, controller, disturbance, t_end, dt, plant, generation_rate
         "path": "compiled" if law is not None else "generic",
     }
     meta.update(metadata or {})
-    extras = controller.extras() if controller is not None and hasattr(controller, "extras") else {}
+    extras = controller.extras() if controller is not None else {}
     return Trace(t, df, dpg, dpm, dptie, ace, u_applied, load, extras=extras, metadata=meta)
 
 
