@@ -3,7 +3,7 @@
 import control
 import numpy as np
 import pytest
-from hypothesis import given, settings
+from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 
 from lfc.ident import (
@@ -278,18 +278,18 @@ def test_pem_beats_least_squares_on_coloured_noise():
 @pytest.mark.parametrize("bad", ["unstable", "worse"])
 def test_pem_rejects_unstable_or_worse_optimiser_result(monkeypatch, bad):
     import lfc.ident.pem as pem_module
-    from scipy.optimize import OptimizeResult
 
-    def fake_least_squares(fun, x0, **kwargs):
-        x = x0.copy()
+    def fake_optimiser(theta0, u, y, x0, n_states, estimate_x0, big, *args):
+        x = theta0.copy()
         if bad == "unstable":
             x[:9] = (1.5 * np.eye(3)).ravel()  # A = 1.5 I (with K, A - K C unstable)
         else:
             x[9:18] = 0.0  # B = 0: stable but a much worse predictor
-        return OptimizeResult(x=x, nfev=1)
+        E, _ = pem_module._prediction_errors(x, u, y, x0, n_states, estimate_x0, False, big)
+        return x, 0.5 * float(E @ E), 1, 0
 
     u, y = arx_data(n=300, seed=25)
-    monkeypatch.setattr(pem_module, "least_squares", fake_least_squares)
+    monkeypatch.setattr(pem_module, "_levenberg_marquardt", fake_optimiser)
     pem = PredictionErrorSS().fit(u, y)
     ls = LeastSquares().fit(u, y)
     assert not pem.optimised_
@@ -354,19 +354,65 @@ def test_pem_jacobian_matches_central_differences(seed, m, estimate_x0):
     np.testing.assert_allclose(J, J_fd, rtol=1e-5, atol=1e-7 * np.max(np.abs(J_fd)))
 
 
-@pytest.mark.parametrize("n_states", [3, 6])
-def test_pem_fit_with_exact_jacobian_equals_finite_difference_fit(monkeypatch, n_states):
-    # The Jacobian only steers the optimiser: the fitted model is the one a
-    # finite-difference Jacobian finds (the previous implementation's), to optimiser accuracy.
+def innovations_data(pem, theta, n, sigma, rng):
+    """Data of the innovations model θ (as packed by ``pem``): x+ = A x + B u + K e,
+    y = C x + e, white e of standard deviation sigma and white unit inputs."""
+    A, B, K, _ = pem._unpack_batch(theta[None, :])
+    A, B, K, C = A[0], B[0], K[0], pem._C()
+    u = rng.standard_normal((n, B.shape[1]))
+    e = sigma * rng.standard_normal((n, C.shape[0]))
+    x = np.zeros(A.shape[0])
+    y = np.empty((n, C.shape[0]))
+    for k in range(n):
+        y[k] = C @ x + e[k]
+        x = A @ x + B @ u[k] + K @ e[k]
+    return u, y
+
+
+def scipy_pem_solution(pem, u, y, jac):
+    """θ and mean squared error of MINPACK's Levenberg-Marquardt (scipy ``least_squares``,
+    method "lm", default tolerances) on the same unit-scaled errors from the same ARX start:
+    the optimiser PredictionErrorSS used before its compiled one (``jac="2-point"``: before
+    the exact Jacobian)."""
+    from scipy.optimize import least_squares
+    us, ys = u / pem._u_unit, y / pem._y_unit
+    jacobian = (lambda th: pem._jacobian(th, us, ys)) if jac == "exact" else jac
+    res = least_squares(lambda th: pem._errors(th, us, ys), pem._arx_init(us, ys),
+                        jac=jacobian, method="lm", max_nfev=pem.max_nfev)
+    return res.x, float(np.mean(res.fun ** 2)), res.status
+
+
+@settings(max_examples=10, deadline=None)
+@given(seed=st.integers(0, 2**31 - 1), jac=st.sampled_from(["exact", "2-point"]))
+def test_pem_fit_equals_scipy_least_squares_on_random_true_systems(seed, jac):
+    # The compiled Levenberg-Marquardt finds MINPACK's minimum from the same start: the
+    # model of the previous implementations, to the optimisers' tolerance (1e-8).
+    rng = np.random.default_rng(seed)
+    shape = PredictionErrorSS(max_nfev=1).fit(*arx_data(n=50, seed=0))
+    while True:  # a random true innovations model with A and A - K C stable (ρ < 0.95)
+        A, K = 0.4 * rng.standard_normal((3, 3)), 0.5 * rng.standard_normal((3, 3))
+        if max(np.max(np.abs(np.linalg.eigvals(M))) for M in (A, A - K)) < 0.95:
+            break
+    theta_true = shape._pack(A, rng.standard_normal((3, 3)), K, None)
+    u, y = innovations_data(shape, theta_true, 400, 0.05, rng)
+    pem = PredictionErrorSS().fit(u, y)
+    theta_ref, loss_ref, status = scipy_pem_solution(pem, u, y, jac)
+    assume(status > 0 and pem.optimised_)  # both converged (not max_nfev), stable result
+    assert pem.loss_ / pem._y_unit ** 2 == pytest.approx(loss_ref, rel=1e-7)
+    # A relative cost tolerance of 1e-8 leaves the parameters of the flattest direction
+    # determined to about sqrt(1e-8) = 1e-4 (stopping at 1e-4 instead moves them by ~1e-3).
+    scale = max(1.0, np.max(np.abs(theta_ref)))
+    np.testing.assert_allclose(pem.theta_, theta_ref, rtol=0, atol=1e-4 * scale)
+
+
+def test_pem_fit_equals_scipy_least_squares_for_two_lags():
+    # n_states = 2 n_outputs (block observer form, m = 2) on ARMAX data: the same minimum.
     u, y = armax_data(n=600, seed=4)
-    exact = PredictionErrorSS(n_states=n_states).fit(u, y)
-    monkeypatch.setattr(PredictionErrorSS, "_jacobian", lambda self, th, u_, y_:
-                        central_difference_jacobian(lambda t: self._errors(t, u_, y_), th))
-    fd = PredictionErrorSS(n_states=n_states).fit(u, y)
-    assert exact.optimised_ and fd.optimised_
-    assert exact.loss_ == pytest.approx(fd.loss_, rel=1e-6)
-    for name in ("A_", "B_", "K_"):
-        np.testing.assert_allclose(getattr(exact, name), getattr(fd, name), atol=1e-4)
+    pem = PredictionErrorSS(n_states=6).fit(u, y)
+    theta_ref, loss_ref, status = scipy_pem_solution(pem, u, y, "exact")
+    assert status > 0 and pem.optimised_
+    assert pem.loss_ / pem._y_unit ** 2 == pytest.approx(loss_ref, rel=1e-6)
+    np.testing.assert_allclose(pem.theta_, theta_ref, rtol=0, atol=2e-3)
 
 
 # ----------------------------------------------------------------------------- ELM

@@ -6,9 +6,13 @@ innovations model
     x̂[k+1] = A x̂[k] + B u[k] + K e[k],   ŷ[k] = C x̂[k],   e[k] = y[k] - ŷ[k]
 
 i.e. x̂[k+1] = (A - K C) x̂[k] + B u[k] + K y[k], is fitted by minimising the sum of squared
-prediction errors V_N = Σ_k ||e[k]||² (4.38) with ``scipy.optimize.least_squares``
-and the exact Jacobian of the errors (the sensitivity recursion of the predictor, see
-:func:`_prediction_errors`).
+prediction errors V_N = Σ_k ||e[k]||² (4.38) by a compiled Levenberg-Marquardt iteration
+(:func:`_levenberg_marquardt`) with the exact Jacobian of the errors (the sensitivity
+recursion of the predictor, see :func:`_prediction_errors`). It finds the same minimum as
+``scipy.optimize.least_squares(method="lm")`` (MINPACK) from the same start, to the
+optimiser's tolerance (tested), at a fraction of the cost: each step solves the small
+(n_par × n_par) damped normal equations by Cholesky, instead of MINPACK's pivoted QR of the
+tall Jacobian.
 
 Parameterisation (identifiable)
 -------------------------------
@@ -43,13 +47,19 @@ import warnings
 
 import numpy as np
 from numba import njit
-from scipy.optimize import least_squares
 
 from .base import Identifier, _check_int, equilibrated_condition
 
 __all__ = ["PredictionErrorSS"]
 
 _BIG = 1e10  # residual used where an unstable trial predictor overflows
+#: Termination tolerances of the Levenberg-Marquardt iteration, those of
+#: ``scipy.optimize.least_squares`` (ftol = xtol = gtol = 1e-8).
+_FTOL = _XTOL = _GTOL = 1e-8
+#: Initial damping λ0 relative to the largest squared singular value of the column-scaled
+#: Jacobian (Madsen, Nielsen & Tingleff 2004, τ = 1e-3 "if x0 is believed to be a good
+#: approximation": the initial guess is the least-squares ARX fit or the previous model).
+_TAU = 1e-3
 
 
 def _arx_lag_regressor(u, y, m):
@@ -146,6 +156,153 @@ def _prediction_errors(theta, u, y, x0, n_states, estimate_x0, with_jacobian, bi
             elif a[i] < -big:
                 a[i] = -big
     return E, J
+
+
+@njit(cache=True)
+def _damped_step(G, g, lam, z):
+    """Solve (G + λ I) z = −g in place by Cholesky (compiled); False if not positive definite.
+
+    G (p, p) is the symmetric Gram matrix of the column-scaled Jacobian, g (p,) its gradient.
+    """
+    p = g.size
+    L = np.zeros((p, p))
+    for j in range(p):
+        acc = G[j, j] + lam
+        for k in range(j):
+            acc -= L[j, k] * L[j, k]
+        if not acc > 0.0:  # also nan
+            return False
+        L[j, j] = np.sqrt(acc)
+        for i in range(j + 1, p):
+            acc = G[i, j]
+            for k in range(j):
+                acc -= L[i, k] * L[j, k]
+            L[i, j] = acc / L[j, j]
+    for i in range(p):  # L w = −g
+        acc = -g[i]
+        for k in range(i):
+            acc -= L[i, k] * z[k]
+        z[i] = acc / L[i, i]
+    for i in range(p - 1, -1, -1):  # Lᵀ z = w
+        acc = z[i]
+        for k in range(i + 1, p):
+            acc -= L[k, i] * z[k]
+        z[i] = acc / L[i, i]
+    return True
+
+
+@njit(cache=True)
+def _levenberg_marquardt(theta0, u, y, x0, n_states, estimate_x0, big, max_nfev, ftol, xtol,
+                         gtol, tau):
+    """Minimise ½ Σ e[k]² of eq. (4.38) over θ by Levenberg-Marquardt (compiled).
+
+    Each iterate θ has errors E and exact Jacobian J from :func:`_prediction_errors` (one
+    pass, one function evaluation). With the column scaling D (the largest column norms of J
+    seen so far, as MINPACK's ``lmder``), G = D⁻¹JᵀJD⁻¹ and g = D⁻¹JᵀE, the damped
+    Gauss-Newton step in scaled variables z = D δ solves (G + λ I) z = −g (the minimiser of
+    ||E + J δ||² + λ ||D δ||²), by Cholesky of the small p × p system; its predicted reduction
+    of the cost is ½ (λ zᵀz − gᵀz). A step is accepted when the cost decreases; λ follows
+    Nielsen's rule (Madsen, Nielsen & Tingleff 2004, Alg. 3.16): λ ← λ max(1/3, 1 − (2ρ − 1)³)
+    on success (ρ = actual / predicted reduction), λ ← ν λ, ν ← 2ν on failure (also when
+    G + λ I is numerically not positive definite). Stops as ``scipy.optimize.least_squares``:
+    relative cost reduction, actual and predicted, <= ftol; scaled step
+    <= xtol (xtol + ||D θ||); largest cosine between E and a column of J <= gtol; or
+    ``max_nfev`` evaluations.
+
+    Returns
+    -------
+    theta : ndarray (n_par,)
+    cost : float
+        ½ ||E(θ)||².
+    nfev : int
+    status : int
+        0 max_nfev, 1 gtol, 2 ftol, 3 xtol, 4 zero cost.
+    """
+    theta = theta0.copy()
+    E, J = _prediction_errors(theta, u, y, x0, n_states, estimate_x0, True, big)
+    nfev = 1
+    cost = 0.5 * np.dot(E, E)
+    n_par = J.shape[1]
+    D = np.zeros(n_par)
+    z = np.empty(n_par)
+    lam = -1.0
+    nu = 2.0
+    status = 0
+    while True:
+        if cost == 0.0:
+            status = 4
+            break
+        JtJ = J.T @ J
+        Jte = J.T @ E
+        e_norm = np.sqrt(2.0 * cost)
+        g_max = 0.0
+        for j in range(n_par):
+            col = np.sqrt(JtJ[j, j])
+            if col > 0.0:
+                g_max = max(g_max, abs(Jte[j]) / (col * e_norm))
+            D[j] = max(D[j], col)
+            if D[j] == 0.0:
+                D[j] = 1.0
+        if g_max <= gtol:
+            status = 1
+            break
+        if nfev >= max_nfev:
+            break
+        G = JtJ / np.outer(D, D)
+        g = Jte / D
+        if lam < 0.0:
+            g_diag = 0.0
+            for j in range(n_par):
+                g_diag = max(g_diag, G[j, j])
+            lam = tau * g_diag if g_diag > 0.0 else tau
+        x_norm = np.sqrt(np.sum((D * theta) ** 2))
+        done = False
+        while True:
+            if not _damped_step(G, g, lam, z):
+                lam *= nu
+                nu *= 2.0
+                continue
+            step = z / D
+            predicted = 0.5 * (lam * np.dot(z, z) - np.dot(g, z))
+            trial = theta + step
+            E_new, J_new = _prediction_errors(trial, u, y, x0, n_states, estimate_x0, True,
+                                              big)
+            nfev += 1
+            cost_new = 0.5 * np.dot(E_new, E_new)
+            actual = cost - cost_new
+            z_norm = np.sqrt(np.dot(z, z))
+            if actual > 0.0:
+                rho = actual / predicted if predicted > 0.0 else 1.0
+                theta, E, J = trial, E_new, J_new
+                old_cost = cost
+                cost = cost_new
+                lam *= max(1.0 / 3.0, 1.0 - (2.0 * rho - 1.0) ** 3)
+                nu = 2.0
+                if actual <= ftol * old_cost and predicted <= ftol * old_cost:
+                    status = 2
+                    done = True
+                elif z_norm <= xtol * (xtol + x_norm):
+                    status = 3
+                    done = True
+                break
+            lam *= nu
+            nu *= 2.0
+            if z_norm <= xtol * (xtol + x_norm):
+                status = 3
+                done = True
+                break
+            if nfev >= max_nfev:
+                done = True
+                break
+        if done:
+            break
+    return theta, cost, nfev, status
+
+
+def _overflow_guard(y):
+    """The ``big`` of :func:`_prediction_errors`, relative to the data so that data of 1e200
+    are not clipped."""
+    return _BIG * max(1.0, float(np.max(np.abs(y))))
 
 
 def _spectral_radius(M):
@@ -279,10 +436,8 @@ class PredictionErrorSS(Identifier):
     def _errors(self, theta, u, y, with_jacobian=False):
         """Prediction errors e[1..N-1] ((N-1) ny,) of θ and, optionally, their exact
         Jacobian ((N-1) ny, n_par), by :func:`_prediction_errors`."""
-        # The overflow guard is relative to the data, so that data of 1e200 are not clipped.
-        big = _BIG * max(1.0, float(np.max(np.abs(y))))
         E, J = _prediction_errors(theta, u, y, self._default_x0(y[0]), self.n_states_,
-                                  self.estimate_initial_state, with_jacobian, big)
+                                  self.estimate_initial_state, with_jacobian, _overflow_guard(y))
         return (E, J) if with_jacobian else E
 
     def _loss(self, theta, u, y):
@@ -315,20 +470,12 @@ class PredictionErrorSS(Identifier):
     def _optimise(self, theta0, u, y, max_nfev):
         """Refine θ0 by least squares on the stacked prediction errors (4.38)."""
         loss0 = self._loss(theta0, u, y)
-        n_par = theta0.size
-
-        def fun(th):
-            return self._errors(th, u, y)
-
-        def jac(th):
-            return self._jacobian(th, u, y)
-
-        n_res = (y.shape[0] - 1) * self.n_outputs_
-        method = "lm" if n_res >= n_par else "trf"
-        res = least_squares(fun, theta0, jac=jac, method=method, max_nfev=max_nfev)
-        self.nfev_ = int(res.nfev)
-        theta1 = res.x
-        loss1 = self._loss(theta1, u, y) if np.all(np.isfinite(theta1)) else np.inf
+        theta1, cost, nfev, _ = _levenberg_marquardt(
+            theta0, u, y, self._default_x0(y[0]), self.n_states_, self.estimate_initial_state,
+            _overflow_guard(y), int(max_nfev), _FTOL, _XTOL, _GTOL, _TAU)
+        self.nfev_ = int(nfev)
+        finite = bool(np.all(np.isfinite(theta1)))
+        loss1 = 2.0 * cost / ((y.shape[0] - 1) * self.n_outputs_) if finite else np.inf
         accepted = bool(np.isfinite(loss1) and loss1 <= loss0 and self._stable(theta1))
         with np.errstate(over="ignore"):
             self.initial_loss_ = float(loss0 * np.float64(self._y_unit) ** 2)  # data units
