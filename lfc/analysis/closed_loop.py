@@ -41,7 +41,11 @@ def closed_loop_matrix(system, controller) -> np.ndarray:
     """
     Ad, Bd, C = _discrete_plant(system, controller.sample_time)
     Ak, Bk, Ck, Dk = controller.as_state_space(C[:system.n_areas])
-    return np.block([[Ad + Bd @ Dk, Bd @ Ck], [Bk, Ak]])
+    n = Ad.shape[0]
+    M = np.empty((n + Ak.shape[0], n + Ak.shape[0]))
+    M[:n, :n], M[:n, n:] = Ad + Bd @ Dk, Bd @ Ck
+    M[n:, :n], M[n:, n:] = Bk, Ak
+    return M
 
 
 def closed_loop_radius(system, controller) -> float:

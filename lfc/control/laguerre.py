@@ -26,6 +26,7 @@ from __future__ import annotations
 from numbers import Integral, Real
 
 import numpy as np
+from numba import njit
 
 from .._validation import Interval, require, validate_parameters
 from .constraints import MAX_HORIZON, Constraints
@@ -86,11 +87,94 @@ def laguerre_sequence(a: float, N: int, n_steps: int) -> np.ndarray:
     A_l, L = laguerre_network(a, N)
     n_steps = validate_parameters(_NETWORK_CONSTRAINTS, {"n_steps": n_steps},
                                   "laguerre_sequence")["n_steps"]
-    out = np.empty((n_steps, len(L)))
-    for k in range(n_steps):
-        out[k] = L
-        L = A_l @ L
+    return _laguerre_functions(A_l, L, n_steps)
+
+
+@njit(cache=True)
+def _laguerre_functions(A_l, L0, n_steps):
+    """Rows L(k)ᵀ, k = 0..n_steps−1, of L(k+1) = A_l L(k) (4.14) (compiled)."""
+    N = L0.size
+    out = np.empty((n_steps, N))
+    for i in range(N):
+        out[0, i] = L0[i]
+    for k in range(1, n_steps):
+        for i in range(N):
+            acc = 0.0
+            for j in range(N):
+                acc += A_l[i, j] * out[k - 1, j]
+            out[k, i] = acc
     return out
+
+
+@njit(cache=True)
+def _laguerre_recursion(A, B, Q, seq, Omega):
+    """φ(m)ᵀ, Ã^m (m = 1..Np), Ω and Ψ of eqs. (4.15)-(4.20) in one pass (compiled).
+
+    ``seq`` (Np, N) holds L(i)ᵀ, i = 0..Np−1, and ``Omega`` the weight R_L, to which
+    Σ φ(m) Q φ(m)ᵀ is added in place. Input j has coefficients η_j = η[jN:(j+1)N], so
+    B̃ L_blk(k)ᵀ has column jN + i equal to B̃[:, j] L_i(k).
+
+    Returns
+    -------
+    phi_T : ndarray (Np, n, m N)
+    A_pow : ndarray (Np, n, n)
+        Ã^m.
+    Omega : ndarray (m N, m N)
+    Psi : ndarray (m N, n)
+    """
+    n, m = B.shape
+    Np, N = seq.shape
+    nN = m * N
+    phi_T = np.empty((Np, n, nN))
+    A_pow = np.empty((Np, n, n))
+    Psi = np.zeros((nN, n))
+    phi = np.zeros((n, nN))
+    power = np.eye(n)
+    QX = np.empty((n, nN))
+    QA = np.empty((n, n))
+    for k in range(Np):
+        new = np.empty((n, nN))
+        new_power = np.empty((n, n))
+        for r in range(n):
+            for c in range(nN):
+                acc = 0.0
+                for t in range(n):
+                    acc += A[r, t] * phi[t, c]
+                new[r, c] = acc
+            for j in range(m):
+                for i in range(N):
+                    new[r, j * N + i] += B[r, j] * seq[k, i]  # φ(k+1)ᵀ = Ã φ(k)ᵀ + B̃ L(k)ᵀ (4.16)
+            for c in range(n):
+                acc = 0.0
+                for t in range(n):
+                    acc += power[r, t] * A[t, c]
+                new_power[r, c] = acc                          # Ã^(k+1)
+        phi, power = new, new_power
+        phi_T[k] = phi
+        A_pow[k] = power
+        for r in range(n):
+            for c in range(nN):
+                acc = 0.0
+                for t in range(n):
+                    acc += Q[r, t] * phi[t, c]
+                QX[r, c] = acc                                 # Q φ(m)ᵀ
+            for c in range(n):
+                acc = 0.0
+                for t in range(n):
+                    acc += Q[r, t] * power[t, c]
+                QA[r, c] = acc                                 # Q Ã^m
+        for r in range(nN):
+            for c in range(nN):
+                acc = 0.0
+                for t in range(n):
+                    acc += phi[t, r] * QX[t, c]
+                Omega[r, c] += acc                             # Ω (4.20)
+            for c in range(n):
+                acc = 0.0
+                for t in range(n):
+                    acc += phi[t, r] * QA[t, c]
+                Psi[r, c] += acc                               # Ψ (4.20)
+    return phi_T, A_pow, Omega, Psi
 
 
 def laguerre_prediction(A_aug, B_aug, Q, a: float, N: int, Np: int, R_L=None):
@@ -121,26 +205,18 @@ def laguerre_prediction(A_aug, B_aug, Q, a: float, N: int, Np: int, R_L=None):
     phi_T : ndarray (Np, n, m N)
         φ(m)ᵀ for m = 1..Np, so that x(k+m|k) = Ã^m x(k) + φ(m)ᵀ η (4.15).
     """
-    A = np.asarray(A_aug, dtype=float)
-    B = np.asarray(B_aug, dtype=float)
-    n, m = B.shape
+    A = np.ascontiguousarray(A_aug, dtype=float)
+    B = np.ascontiguousarray(B_aug, dtype=float)
+    m = B.shape[1]
     seq = laguerre_sequence(a, N, Np)                          # L(i)ᵀ, i = 0..Np−1
-    nN = m * N
-    Omega = np.zeros((nN, nN)) if R_L is None else np.array(R_L, dtype=float)
-    Psi = np.zeros((nN, n))
-    phi_T = np.empty((Np, n, nN))
-    phi = np.zeros((n, nN))
-    A_pow = np.eye(n)
-    for k in range(Np):
-        L_blk = np.zeros((m, nN))                              # block-diagonal L(k)ᵀ
-        for j in range(m):
-            L_blk[j, j * N:(j + 1) * N] = seq[k]
-        phi = A @ phi + B @ L_blk                               # φ(k+1)ᵀ = Ã φ(k)ᵀ + B̃ L(k)ᵀ (4.16)
-        A_pow = A_pow @ A                                       # Ã^(k+1)
-        phi_T[k] = phi
-        Omega += phi.T @ Q @ phi                               # Ω (4.20)
-        Psi += phi.T @ Q @ A_pow                               # Ψ (4.20)
+    phi_T, _, Omega, Psi = _prediction(A, B, Q, seq, R_L, m * N)
     return Omega, Psi, phi_T
+
+
+def _prediction(A, B, Q, seq, R_L, nN):
+    """:func:`_laguerre_recursion` with Ω started at R_L (zero if None)."""
+    Omega = np.zeros((nN, nN)) if R_L is None else np.array(R_L, dtype=float)
+    return _laguerre_recursion(A, B, np.ascontiguousarray(Q, dtype=float), seq, Omega)
 
 
 class LaguerreMPC(_PredictiveController):
@@ -175,6 +251,8 @@ class LaguerreMPC(_PredictiveController):
     """
 
     _owner = "LaguerreMPC"
+    #: ((a, N, Np), laguerre_sequence(a, N, Np)) of the last design (see :meth:`_sequence`).
+    _sequence_cache = None
 
     _parameter_constraints = {**_PredictiveController._parameter_constraints,
                               "a": _NETWORK_CONSTRAINTS["a"], "N": _NETWORK_CONSTRAINTS["N"]}
@@ -198,21 +276,24 @@ class LaguerreMPC(_PredictiveController):
         Q = C_aug.T @ np.diag(q) @ C_aug                        # Q = C̃ᵀ q C̃
         R_L = np.diag(np.repeat(r, self.N))                     # R_L = r_w I
         Np = self.prediction_horizon
-        Omega, Psi, phi_T = laguerre_prediction(A_aug, B_aug, Q, self.a, self.N, Np, R_L)
-        seq = laguerre_sequence(self.a, self.N, Np)
+        seq = self._sequence(Np)                                # L(i)ᵀ, i = 0..Np−1 (4.14)
         nN = m * self.N
-        T = np.zeros((Np * m, nN))
-        for i in range(Np):
-            for j in range(m):
-                T[i * m + j, j * self.N:(j + 1) * self.N] = seq[i]   # Δu_j(k+i) = L(i)ᵀ η_j
-        Yx = np.empty((Np * p, A_aug.shape[0]))
-        Ytheta = np.empty((Np * p, nN))
-        CA = C_aug.copy()
-        for k in range(Np):
-            CA = CA @ A_aug
-            Yx[k * p:(k + 1) * p] = CA                          # C̃ Ã^m (4.17)
-            Ytheta[k * p:(k + 1) * p] = C_aug @ phi_T[k]        # C̃ φ(m)ᵀ (4.17)
+        phi_T, A_pow, Omega, Psi = _prediction(np.ascontiguousarray(A_aug),
+                                                np.ascontiguousarray(B_aug), Q, seq, R_L, nN)
+        # Δu_j(k+i) = L(i)ᵀ η_j: row i m + j of T holds L(i)ᵀ in the columns of η_j
+        T = (np.eye(m)[None, :, :, None] * seq[:, None, None, :]).reshape(Np * m, nN)
+        Yx = (C_aug @ A_pow).reshape(Np * p, A_aug.shape[0])    # C̃ Ã^m (4.17)
+        Ytheta = (C_aug @ phi_T).reshape(Np * p, nN)            # C̃ φ(m)ᵀ (4.17)
         return _Design(A_aug, B_aug, C_aug, Omega, Psi, T, Yx, Ytheta)
+
+    def _sequence(self, Np):
+        """:func:`laguerre_sequence` of (a, N, Np), kept while they do not change: an adaptive
+        redesign (``set_models``) reuses the functions of the previous design."""
+        key = (self.a, self.N, Np)
+        cached = self._sequence_cache
+        if cached is None or cached[0] != key:
+            cached = self._sequence_cache = (key, laguerre_sequence(self.a, self.N, Np))
+        return cached[1]
 
     def describe(self) -> str:
         return f"LaguerreMPC({self._describe_common()}, a={self.a:g}, N={self.N})"

@@ -80,11 +80,15 @@ def _augment(A, B, C, augmentation):
     shapes, a known augmentation), as :meth:`_PredictiveController.set_models` has them."""
     n, m, p = A.shape[0], B.shape[1], C.shape[0]
     if augmentation == "input":
-        A_aug = np.block([[A, B], [np.zeros((m, n)), np.eye(m)]])      # (4.6)
+        A_aug = np.zeros((n + m, n + m))                               # (4.6)
+        A_aug[:n, :n], A_aug[:n, n:] = A, B
+        A_aug[n:, n:] = np.eye(m)
         B_aug = np.vstack([B, np.eye(m)])                              # (4.6)
         C_aug = np.hstack([C, np.zeros((p, m))])                       # (4.7)
     elif augmentation == "velocity":
-        A_aug = np.block([[A, np.zeros((n, p))], [C @ A, np.eye(p)]])  # Wang (2009) eq. 1.4
+        A_aug = np.zeros((n + p, n + p))                               # Wang (2009) eq. 1.4
+        A_aug[:n, :n], A_aug[n:, :n] = A, C @ A
+        A_aug[n:, n:] = np.eye(p)
         B_aug = np.vstack([B, C @ B])
         C_aug = np.hstack([np.zeros((p, n)), np.eye(p)])
     return A_aug, B_aug, C_aug
@@ -312,8 +316,11 @@ class _PredictiveController(Controller, LinearController):
         A_aug, B_aug, C_aug = _augment(A, B, C, self.augmentation)
         d = self._parametrise(A_aug, B_aug, C_aug)
         d.E = 0.5 * (d.E + d.E.T)
-        chol = scipy.linalg.cho_factor(d.E, lower=True)
-        E_inv_G = scipy.linalg.cho_solve(chol, d.G)
+        if not (np.all(np.isfinite(d.E)) and np.all(np.isfinite(d.G))):
+            raise ValueError(f"{self._owner}.set_models: the model gives a non-finite cost "
+                             f"(Hessian or linear term overflows); no gains computed")
+        chol = scipy.linalg.cho_factor(d.E, lower=True, check_finite=False)  # finite: checked
+        E_inv_G = scipy.linalg.cho_solve(chol, d.G, check_finite=False)
         m = B.shape[1]
         d.K = d.T[:m] @ E_inv_G                              # K = L(0)ᵀ Ω⁻¹ Ψ (4.22) / first rows
         d.qp = self._constraint_matrices(d, chol, E_inv_G, m, C.shape[0])
@@ -387,7 +394,8 @@ class _PredictiveController(Controller, LinearController):
         bounds = (-inf if c.du_min is None else c.du_min, inf if c.du_max is None else c.du_max,
                   -inf if c.u_min is None else c.u_min, inf if c.u_max is None else c.u_max)
         E_inv_Mt = np.empty((n_theta + n_slack, M.shape[0]))
-        E_inv_Mt[:n_theta] = scipy.linalg.cho_solve(chol, M[:, :n_theta].T)
+        E_inv_Mt[:n_theta] = scipy.linalg.cho_solve(chol, M[:, :n_theta].T,
+                                                     check_finite=False)
         E_inv_Mt[n_theta:] = M[:, n_theta:].T / c.slack_weight   # slack Hessian ρ I
         return {"M": M, "members": members.T.copy(), "bounds": bounds,
                 "M_theta": M[:, :n_theta].copy(),
@@ -525,7 +533,8 @@ class _PredictiveController(Controller, LinearController):
         I = np.eye(N)
         if self.augmentation == "velocity":
             Dk = -(KX + KZ @ ace_matrix)
-            Ak = np.block([[np.zeros((nx, nx)), np.zeros((nx, N))], [KX, I]])
+            Ak = np.zeros((nx + N, nx + N))
+            Ak[nx:, :nx], Ak[nx:, nx:] = KX, I
             Bk = np.vstack([np.eye(nx), Dk])
             Ck = np.hstack([KX, I])
             return Ak, Bk, Ck, Dk

@@ -467,9 +467,10 @@ class PredictionErrorSS(Identifier):
         recursion of :func:`_prediction_errors`)."""
         return self._errors(theta, u, y, with_jacobian=True)[1]
 
-    def _optimise(self, theta0, u, y, max_nfev):
-        """Refine θ0 by least squares on the stacked prediction errors (4.38)."""
-        loss0 = self._loss(theta0, u, y)
+    def _optimise(self, theta0, u, y, max_nfev, loss0=None):
+        """Refine θ0 by least squares on the stacked prediction errors (4.38); ``loss0`` is
+        θ0's loss when the caller has it."""
+        loss0 = self._loss(theta0, u, y) if loss0 is None else loss0
         theta1, cost, nfev, _ = _levenberg_marquardt(
             theta0, u, y, self._default_x0(y[0]), self.n_states_, self.estimate_initial_state,
             _overflow_guard(y), int(max_nfev), _FTOL, _XTOL, _GTOL, _TAU)
@@ -536,8 +537,9 @@ class PredictionErrorSS(Identifier):
         if self.estimate_initial_state:
             warm[-self.n_states_:] = self._default_x0(y[0])  # x̂[0] of the new window
         arx = self._arx_init(u, y)
-        theta0 = warm if self._loss(warm, u, y) <= self._loss(arx, u, y) else arx
-        theta, loss = self._optimise(theta0, u, y, int(self.max_nfev_update))
+        loss_warm, loss_arx = self._loss(warm, u, y), self._loss(arx, u, y)
+        theta0, loss0 = (warm, loss_warm) if loss_warm <= loss_arx else (arx, loss_arx)
+        theta, loss = self._optimise(theta0, u, y, int(self.max_nfev_update), loss0)
         self._set_model(theta, loss, y[0] * self._y_unit)
         return self._adapted(cond)
 
