@@ -299,6 +299,29 @@ def _levenberg_marquardt(theta0, u, y, x0, n_states, estimate_x0, big, max_nfev,
     return theta, cost, nfev, status
 
 
+@njit(cache=True)
+def _predictor_outputs(F, Gw, x0, ny):
+    """Rows C x̂[k+1], x̂[k+1] = F x̂[k] + Gw[k] from x̂[0] = x0, C = [I 0] (compiled).
+
+    With F = A − K C and Gw[k] = B u[k] + K y[k] this is the one-step predictor of the
+    innovations model (see :meth:`PredictionErrorSS.predict`).
+    """
+    n_steps, n = Gw.shape
+    out = np.empty((n_steps, ny))
+    x = x0.copy()
+    x_next = np.empty(n)
+    for k in range(n_steps):
+        for i in range(n):
+            acc = 0.0
+            for j in range(n):
+                acc += F[i, j] * x[j]
+            x_next[i] = acc + Gw[k, i]
+        x, x_next = x_next, x
+        for i in range(ny):
+            out[k, i] = x[i]
+    return out
+
+
 def _overflow_guard(y):
     """The ``big`` of :func:`_prediction_errors`, relative to the data so that data of 1e200
     are not clipped."""
@@ -564,12 +587,7 @@ class PredictionErrorSS(Identifier):
         u, y = self._check_data(u, y, min_steps=1, fitted_shapes=True)
         F = self.A_ - self.K_ @ self.C_
         Gw = u @ self.B_.T + y @ self.K_.T
-        x = self._default_x0(y[0])
-        out = np.empty((y.shape[0], self.n_outputs_))
-        for k in range(y.shape[0]):
-            x = F @ x + Gw[k]  # x̂[k+1] = (A - K C) x̂[k] + B u[k] + K y[k]
-            out[k] = self.C_ @ x
-        return out
+        return _predictor_outputs(F, Gw, self._default_x0(y[0]), self.n_outputs_)
 
     def simulate(self, u, y0):
         """Free-run simulation x[k+1] = A x[k] + B u[k], y[k] = C x[k] (e = 0).
