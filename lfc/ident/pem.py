@@ -133,10 +133,12 @@ def _prediction_errors(theta, u, y, x0, n_states, estimate_x0, with_jacobian, bi
         if with_jacobian:
             for i in range(n):
                 for p in range(n_par):
-                    acc = 0.0
-                    for j in range(n):
-                        acc += F[i, j] * S[j, p]
-                    S_next[i, p] = acc
+                    S_next[i, p] = 0.0
+                for j in range(n):  # S_next = F S, the inner loop along a contiguous row
+                    f = F[i, j]
+                    if f != 0.0:
+                        for p in range(n_par):
+                            S_next[i, p] += f * S[j, p]
                 for j in range(ny):
                     S_next[i, i * ny + j] += x[j]
                     S_next[i, o_k + i * ny + j] += y[k, j] - x[j]
