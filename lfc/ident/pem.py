@@ -199,7 +199,8 @@ def _levenberg_marquardt(theta0, u, y, x0, n_states, estimate_x0, big, max_nfev,
     """Minimise ½ Σ e[k]² of eq. (4.38) over θ by Levenberg-Marquardt (compiled).
 
     Each iterate θ has errors E and exact Jacobian J from :func:`_prediction_errors` (one
-    pass, one function evaluation). With the column scaling D (the largest column norms of J
+    pass, one function evaluation; after a failed step a trial's errors are computed first
+    and its Jacobian only if it is accepted). With the column scaling D (the largest column norms of J
     seen so far, as MINPACK's ``lmder``), G = D⁻¹JᵀJD⁻¹ and g = D⁻¹JᵀE, the damped
     Gauss-Newton step in scaled variables z = D δ solves (G + λ I) z = −g (the minimiser of
     ||E + J δ||² + λ ||D δ||²), by Cholesky of the small p × p system; its predicted reduction
@@ -230,6 +231,7 @@ def _levenberg_marquardt(theta0, u, y, x0, n_states, estimate_x0, big, max_nfev,
     lam = -1.0
     nu = 2.0
     status = 0
+    last_accepted = True
     while True:
         if cost == 0.0:
             status = 4
@@ -267,17 +269,19 @@ def _levenberg_marquardt(theta0, u, y, x0, n_states, estimate_x0, big, max_nfev,
             step = z / D
             predicted = 0.5 * (lam * np.dot(z, z) - np.dot(g, z))
             trial = theta + step
-            E_new, J_new = _prediction_errors(trial, u, y, x0, n_states, estimate_x0, True,
-                                              big)
+            # With the Jacobian in the same pass while steps succeed; after a failed step
+            # the errors alone first (a failed trial's Jacobian is never used).
+            E_new, J_new = _prediction_errors(trial, u, y, x0, n_states, estimate_x0,
+                                              last_accepted, big)
             nfev += 1
             cost_new = 0.5 * np.dot(E_new, E_new)
             actual = cost - cost_new
             z_norm = np.sqrt(np.dot(z, z))
-            if actual > 0.0:
+            last_accepted = actual > 0.0
+            if last_accepted:
                 rho = actual / predicted if predicted > 0.0 else 1.0
-                theta, E, J = trial, E_new, J_new
                 old_cost = cost
-                cost = cost_new
+                theta, E, cost = trial, E_new, cost_new
                 lam *= max(1.0 / 3.0, 1.0 - (2.0 * rho - 1.0) ** 3)
                 nu = 2.0
                 if actual <= ftol * old_cost and predicted <= ftol * old_cost:
@@ -286,6 +290,10 @@ def _levenberg_marquardt(theta0, u, y, x0, n_states, estimate_x0, big, max_nfev,
                 elif z_norm <= xtol * (xtol + x_norm):
                     status = 3
                     done = True
+                elif J_new.shape[1] == n_par:
+                    J = J_new
+                else:  # accepted after a failure: its Jacobian now
+                    E, J = _prediction_errors(theta, u, y, x0, n_states, estimate_x0, True, big)
                 break
             lam *= nu
             nu *= 2.0
