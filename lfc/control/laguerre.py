@@ -132,9 +132,9 @@ def _laguerre_recursion(A, B, Q, seq, Omega):
     power = np.eye(n)
     QX = np.empty((n, nN))
     QA = np.empty((n, n))
+    new = np.empty((n, nN))
+    new_power = np.empty((n, n))
     for k in range(Np):
-        new = np.empty((n, nN))
-        new_power = np.empty((n, n))
         for r in range(n):
             for c in range(nN):
                 acc = 0.0
@@ -149,7 +149,8 @@ def _laguerre_recursion(A, B, Q, seq, Omega):
                 for t in range(n):
                     acc += power[r, t] * A[t, c]
                 new_power[r, c] = acc                          # Ã^(k+1)
-        phi, power = new, new_power
+        phi, new = new, phi
+        power, new_power = new_power, power
         phi_T[k] = phi
         A_pow[k] = power
         for r in range(n):
