@@ -152,6 +152,11 @@ def _prediction_errors(theta, u, y, x0, n_states, estimate_x0, with_jacobian, bi
             E[k * ny + i] = y[k + 1, i] - x_next[i]
         x, x_next = x_next, x
     for a in (E, J.reshape(-1)):
+        in_range = True
+        for i in range(a.size):  # branch-free scan (vectorised); nan compares False
+            in_range &= (a[i] <= big) & (a[i] >= -big)
+        if in_range:
+            continue
         for i in range(a.size):
             if a[i] != a[i] or a[i] > big:  # nan, +inf or too large
                 a[i] = big
