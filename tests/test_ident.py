@@ -297,6 +297,26 @@ def test_pem_rejects_unstable_or_worse_optimiser_result(monkeypatch, bad):
     np.testing.assert_allclose(pem.A_, ls.A_, atol=1e-12)
 
 
+def test_pem_errors_of_an_unstable_predictor_are_clipped_not_nan():
+    # A trial predictor that diverges (A - K C = 3 I) overflows to inf and then nan; the
+    # errors and the Jacobian the optimiser sees are ±big instead (a huge cost, rejected).
+    import lfc.ident.pem as pem_module
+    u, y = arx_data(n=1000, seed=3)
+    pem = PredictionErrorSS(max_nfev=1).fit(u, y)
+    theta = pem._pack(3.0 * np.eye(3), np.ones((3, 3)), np.zeros((3, 3)), None)
+    E, J = pem._errors(theta, u, y, with_jacobian=True)
+    big = pem_module._overflow_guard(y)
+    for a in (E, J):
+        assert np.all(np.isfinite(a)) and np.max(np.abs(a)) == big
+    # the stable part before the overflow is untouched: the first error is the exact one
+    x1 = 3.0 * y[0] + np.ones((3, 3)) @ u[0]
+    np.testing.assert_allclose(E[:3], y[1] - x1, rtol=1e-12)
+    # and the optimiser started there returns a finite, stable or rejected result
+    us, ys = u / pem._u_unit, y / pem._y_unit
+    theta1, loss1 = pem._optimise(theta, us, ys, 30)
+    assert np.all(np.isfinite(theta1)) and np.isfinite(loss1)
+
+
 def test_pem_update_warm_start_is_bounded_and_not_worse():
     u, y = armax_data(n=800, seed=9)
     pem = PredictionErrorSS(window=300, max_nfev_update=5).fit(u[:300], y[:300])
