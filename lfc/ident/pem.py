@@ -364,8 +364,9 @@ class PredictionErrorSS(Identifier):
     estimate_initial_state : bool, default False
         Also estimate x̂[0]. Otherwise x̂[0] = C^+ y[0] = [y[0]; 0], which gives e[0] = 0.
     max_nfev : int, default 200
-        Function evaluations of the optimiser in :meth:`fit` (Jacobian evaluations, exact by
-        the sensitivity recursion, not counted).
+        Function evaluations (prediction-error passes; the exact Jacobian comes from the
+        same pass, by the sensitivity recursion, and is not counted) of the optimiser in
+        :meth:`fit`, as scipy's ``least_squares`` counts them.
     max_nfev_update : int, default 20
         Function evaluations per :meth:`update` (a bounded cost every second).
     window : int or None, default None
