@@ -148,3 +148,26 @@ def test_open_notebook_sets_up_outputs_and_checks_names(tmp_path):
         open_notebook({**ns, "identifier_names": ["ls", "kalmann"]}, "ch4_kalman_identifier")
     with pytest.raises(NotebookParameterError, match="'controller_name' = 'mpc'"):
         open_notebook({**ns, "controller_name": "mpc"}, "ch4_kalman_identifier")
+
+
+def test_filtered_imc_guards_its_loop_and_switches_bumplessly(three_area):
+    """[imc] switching and loop_check reach the IMC; the guard exists only when F != 1,
+    and on case-I data a filtered adaptive IMC no longer nearly diverges at its model
+    switches (Δf stays near the MPC's ~0.5 Hz instead of growing to several hertz)."""
+    import lfc
+    from lfc.study.runs import run_case
+    study = load_study(CH4)
+    assert build_imc(study, three_area, "mpc_pem", "pem").loop_check is None       # F = 1
+    peaks = {}
+    for switching, check in (("plain", False), ("bumpless", True)):
+        imc = build_imc(study, three_area, "mpc_pem", "pem", scenario="adaptive", seed=1,
+                        filter_time_constant=0.2, switching=switching, loop_check=check)
+        assert (imc.loop_check is not None) == check and imc.switching == switching
+        peaks[switching] = float(np.max(np.abs(run_case(study, three_area, "pem_I", imc,
+                                                        seed=1).df)))
+    mpc = run_case(study, three_area, "pem_I", build_controller(three_area, study, "mpc_pem"),
+                   seed=1)
+    assert peaks["plain"] > 5.0
+    assert peaks["bumpless"] < 1.5 * np.max(np.abs(mpc.df))
+    with pytest.raises(ExperimentFileError, match=r"imc \(override\): switching"):
+        build_imc(study, three_area, "mpc_pem", "ls", switching="smooth")

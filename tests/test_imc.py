@@ -231,3 +231,54 @@ def test_interval_mean_regression_recovers_the_swing_equation(three_area, load):
     ab = swing_equation_zoh(three_area, TS)
     np.testing.assert_allclose(imc.model.A, np.diag(ab[:, 0]), atol=2e-3)
     np.testing.assert_allclose(imc.model.B, np.diag(ab[:, 1]), atol=2e-3)
+
+
+def _switch_inputs(system, imc, n=40, seed=0):
+    rng = np.random.default_rng(seed)
+    return rng.normal(size=(n, system.n_areas)), rng.normal(size=(n, system.n_areas))
+
+
+@pytest.mark.parametrize("switching", ["bumpless", "plain"])
+def test_model_switch_keeps_the_inner_input_continuous_only_when_bumpless(three_area,
+                                                                          switching):
+    """Bumpless transfer: ŷ + d_F, what the inner controller sees, is unchanged by a switch."""
+    imc = IMC(pi(three_area), nominal_internal_model(three_area, TS), three_area.bias,
+              filter_time_constant=0.5, switching=switching)
+    imc._x = np.array([0.01, -0.02, 0.005])
+    imc._d_filtered = np.array([0.003, 0.001, -0.002])
+    before = imc.model.C @ imc._x + imc._d_filtered
+    u, y = _switch_inputs(three_area, imc)
+    imc._switch_model(bad_model(3), 0.01 * u, 0.01 * y)
+    after = imc.model.C @ imc._x + imc._d_filtered
+    jump = np.max(np.abs(after - before))
+    if switching == "bumpless":
+        assert jump < 1e-15
+    else:
+        assert jump > 1e-3
+
+
+def test_loop_check_refuses_a_model_and_records_why(three_area):
+    calls = []
+
+    def refuse(controller, model):
+        calls.append(model)
+        return "unsafe IMC loop: radius 1.5 on the nominal plant"
+
+    dist = lfc.disturbance.step([0.2] * 3) + lfc.disturbance.noise(0.1, seed=4, n_areas=3)
+    imc = IMC(pi(three_area), nominal_internal_model(three_area, TS), three_area.bias,
+              identifier=LeastSquares(window=300), filter_time_constant=0.5,
+              loop_check=refuse)
+    lfc.simulate(three_area, imc, dist, t_end=12.0)
+    stable = [u for u in imc.model_updates_ if u.reason is None or "unsafe" in u.reason]
+    assert calls and len(imc.models_) == 1                  # nothing deployed
+    assert all(u.decision in ("unstable", "frozen") for u in imc.model_updates_)
+    assert sum("unsafe IMC loop" in (u.reason or "") for u in imc.model_updates_) == len(calls)
+    assert stable
+
+
+def test_switching_and_loop_check_are_validated(three_area):
+    model = nominal_internal_model(three_area, TS)
+    with pytest.raises(ValueError, match="'switching' parameter of IMC"):
+        IMC(pi(three_area), model, three_area.bias, switching="smooth")
+    with pytest.raises(TypeError, match="'loop_check' parameter of IMC"):
+        IMC(pi(three_area), model, three_area.bias, loop_check=True)

@@ -24,7 +24,8 @@ SWEEP_FILE = ROOT / "data/experiments/ch4_sweep.toml"
 cloudpickle.register_pickle_by_value(sys.modules[__name__])   # run functions go to workers
 
 
-def _tiny_file(tmp_path, extra="", fast_axes='["filter_time_constant"]', requires=False):
+def _tiny_file(tmp_path, extra="", fast_axes='["filter_time_constant"]', requires=False,
+               sweep_extra=""):
     """A valid sweep file of one group, one axis (plus optional extra text)."""
     req = 'requires = "an option nobody wrote"' if requires else ""
     text = f'''
@@ -34,6 +35,7 @@ system_file = "{ROOT / 'data/systems/three_area.toml'}"
 seeds = 2
 seeds_per_interpretation = 2
 hinge_axes = []
+{sweep_extra}
 [fast]
 seeds = 2
 t_end = 1.5
@@ -92,9 +94,14 @@ def test_the_repository_sweep_file_is_valid_and_every_value_has_a_principle():
         for value in axis["values"].values():
             assert value["principle"].strip()
     default = sw.plan(sweep, "default", code_hash="x")
-    # one axis at a time: 1 + sum(values - 1) interpretations per group
-    per_group = 1 + sum(len(a["values"]) - 1 for a in sweep["axes"].values())
+    # one axis at a time: 1 + sum(values - 1) interpretations per group, plus the
+    # combinations (an axis without effect at the primary is varied only in those)
+    per_group = (1 + sum(len(a["values"]) - 1 for a in sweep["axes"].values() if a["vary_alone"])
+                 + len(sweep["sweep"]["combinations"]))
     assert len(default.interpretations) == per_group * len(sweep["groups"])
+    names = {i.name for i in default.interpretations}
+    assert "switching=plain" not in names
+    assert "filter_time_constant=0.5; switching=plain" in names
     assert default.not_run == []              # every axis value has its option now
     assert all(i.seeds == tuple(range(20)) for i in default.interpretations if i.name == "primary")
     by = {(i.group, i.name): i for i in default.interpretations}
@@ -145,6 +152,33 @@ def test_bad_sweep_files_fail_with_one_line_naming_the_field(tmp_path, extra, me
     with pytest.raises(sw.SweepFileError, match=message) as info:
         sw.load_sweep(_tiny_file(tmp_path, extra=extra))
     assert "\n" not in str(info.value) and "sweep.toml" in str(info.value)
+
+
+@pytest.mark.parametrize("combo, message", [
+    ('[{ filter_time_constant = "0.5" }]', r"combinations\[0\] must combine at least 2"),
+    ('[{ filter_time_constant = "0.5", colour = "red" }]', r"axis 'colour' is not one of"),
+    ('[{ filter_time_constant = "0.7", structure = "pem" }]', r"'0.7' is not a value of axis"),
+])
+def test_bad_combinations_are_named(tmp_path, combo, message):
+    with pytest.raises(sw.SweepFileError, match=message) as info:
+        sw.load_sweep(_tiny_file(tmp_path, sweep_extra=f"combinations = {combo}"))
+    assert "\n" not in str(info.value)
+
+
+def test_a_combination_merges_its_axis_values(tmp_path):
+    extra = ('[axes.noise]\ndescription="n"\nprimary="uniform"\nvary_alone=false\n'
+             '[axes.noise.values.uniform]\nprinciple="u"\n'
+             '[axes.noise.values.gaussian]\nprinciple="g"\n'
+             'simulation={noise_distribution="gaussian"}')
+    sweep = sw.load_sweep(_tiny_file(
+        tmp_path, extra=extra,
+        sweep_extra='combinations = [{ filter_time_constant = "0.5", noise = "gaussian" }]'))
+    inters = {i.name: i for i in sw.plan(sweep, "default", code_hash="x").interpretations}
+    assert "noise=gaussian" not in inters                      # not varied alone
+    combo = inters["filter_time_constant=0.5; noise=gaussian"]
+    assert combo.settings["imc"]["filter_time_constant"] == 0.5
+    assert combo.settings["simulation"]["noise_distribution"] == "gaussian"
+    assert combo.choices == (("filter_time_constant", "0.5"), ("noise", "gaussian"))
 
 
 def test_plan_shares_baselines_and_keys_follow_config_and_code(tmp_path, tiny):

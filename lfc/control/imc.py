@@ -80,12 +80,22 @@ from ..sim.trace import Series
 from .base import Controller, Measurement
 
 __all__ = ["IMC", "ModelUpdate", "nominal_internal_model", "swing_parameters", "net_power",
-           "MODEL_INPUTS", "MEASUREMENTS"]
+           "filter_gain", "MODEL_INPUTS", "MEASUREMENTS", "SWITCHINGS"]
 
 
 MODEL_INPUTS = ("net_power", "control")
 #: How the internal model's input is measured over each controller sample.
 MEASUREMENTS = ("interval_mean", "sample")
+#: How the filtered disturbance estimate is carried over when the internal model changes.
+SWITCHINGS = ("bumpless", "plain")
+
+
+def filter_gain(filter_time_constant: float, sample_time: float) -> float:
+    """Gain g of the IMC filter F = 1/(λ s + 1) discretised at ``sample_time``:
+    d_F(k) = d_F(k−1) + g (d̂(k) − d_F(k−1)), g = 1 − exp(−Ts/λ); g = 1 (F = 1) for λ = 0."""
+    if filter_time_constant == 0:
+        return 1.0
+    return 1.0 - float(np.exp(-sample_time / filter_time_constant))
 
 
 class ModelUpdate(NamedTuple):
@@ -95,7 +105,7 @@ class ModelUpdate(NamedTuple):
     parameters: np.ndarray
     excitation: float
     frozen: bool
-    decision: str             # "accepted", "frozen" or "unstable"
+    decision: str             # "accepted", "frozen" or "unstable" (model or its IMC loop)
     reason: str | None        # why it was frozen / rejected
     redesign: str | None      # None, "deployed" or "refused: <reason>"
 
@@ -191,6 +201,19 @@ class IMC(Controller):
         Scenario 2: called after every accepted new model to rebuild the inner controller;
         returns True when the redesign was deployed, else the reason it was refused (a
         string; False means "unsafe").
+    switching : {"bumpless", "plain"}, default "bumpless"
+        How a new internal model takes over. Both replay the recent inputs through it to
+        set its state (:meth:`_switch_model`). ``"bumpless"`` also re-references the
+        filtered disturbance estimate, d_F ← d_F + ŷ_old − ŷ_new, so that the inner
+        controller's input ŷ + d_F does not jump at the switch (bumpless transfer); with
+        F = 1 the two are the same, since d_F is then d̂ at the next sample. ``"plain"``
+        keeps d_F: with F ≠ 1 the difference of the two models' outputs enters the inner
+        controller as a step, decaying only with λ.
+    loop_check : callable (controller, model) -> str or None, optional
+        Called for every identified model that passed the stability test: None accepts
+        it, a string rejects it with that reason (e.g. the IMC loop it would close, with
+        the current inner controller and filter, is unstable on the nominal plant:
+        :func:`lfc.analysis.imc_loop.imc_loop_radius`). Counted as "unstable".
 
     Attributes
     ----------
@@ -210,7 +233,9 @@ class IMC(Controller):
                  update_period: float = 1.0, warmup: float = 5.0,
                  filter_time_constant: float = 0.0,
                  redesign: Callable[[Controller, control.StateSpace], bool | str] | None = None,
-                 measurement: str = "interval_mean"):
+                 measurement: str = "interval_mean", switching: str = "bumpless",
+                 loop_check: Callable[[Controller, control.StateSpace], str | None]
+                 | None = None):
         if not isinstance(controller, Controller):
             raise TypeError("The 'controller' parameter of IMC must be an lfc Controller. "
                             f"Got {type(controller).__name__} instead.")
@@ -228,6 +253,14 @@ class IMC(Controller):
             raise ValueError(f"The 'measurement' parameter of IMC must be one of {MEASUREMENTS}. "
                              f"Got {measurement!r} instead.")
         self.measurement = measurement
+        if switching not in SWITCHINGS:
+            raise ValueError(f"The 'switching' parameter of IMC must be one of {SWITCHINGS}. "
+                             f"Got {switching!r} instead.")
+        self.switching = switching
+        if loop_check is not None and not callable(loop_check):
+            raise TypeError("The 'loop_check' parameter of IMC must be callable or None. "
+                            f"Got {type(loop_check).__name__} instead.")
+        self.loop_check = loop_check
         self._check_model(model)
         self.initial_model = model
         self.identifier = identifier
@@ -292,7 +325,8 @@ class IMC(Controller):
         ident = type(self.identifier).__name__ if self.identifier is not None else "fixed model"
         mode = "adaptive controller" if self.redesign else "static controller"
         return (f"IMC[{self.controller.describe()}; model {self.model_input} -> df, {ident}; "
-                f"{mode}; F time constant {self.filter_time_constant:g} s]")
+                f"{mode}; F time constant {self.filter_time_constant:g} s; {self.switching} "
+                f"switching]")
 
     def reset(self) -> None:
         super().reset()
@@ -318,9 +352,7 @@ class IMC(Controller):
 
     # -- the IMC law ------------------------------------------------------------------------
     def _filter_gain(self) -> float:
-        if self.filter_time_constant == 0:
-            return 1.0
-        return 1.0 - np.exp(-self.sample_time / self.filter_time_constant)
+        return filter_gain(self.filter_time_constant, self.sample_time)
 
     def _compute(self, t: float, m: Measurement) -> np.ndarray:
         A, B, C = self.model.A, self.model.B, self.model.C
@@ -467,6 +499,8 @@ class IMC(Controller):
         radius = float(np.max(np.abs(np.linalg.eigvals(model.A))))
         if radius > 1.0 + 1e-9:
             return f"unstable: spectral radius {radius:.6g} > 1"
+        if self.loop_check is not None:
+            return self.loop_check(self.controller, model)
         return None
 
     def applied(self, u: np.ndarray) -> None:
@@ -489,6 +523,9 @@ class IMC(Controller):
         x = np.linalg.pinv(model.C) @ y[start]
         for k in range(start, len(u) - 1 + lag):
             x = model.A @ x + model.B @ u[k]
+        if self.switching == "bumpless":
+            # Both states are at the current sample: keep ŷ + d_F continuous.
+            self._d_filtered = self._d_filtered + (self.model.C @ self._x - model.C @ x)
         self.model = model
         self._x = x
 

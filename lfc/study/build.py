@@ -10,8 +10,9 @@ the table.
 from __future__ import annotations
 
 from ..analysis.closed_loop import closed_loop_radius
+from ..analysis.imc_loop import imc_loop_radius
 from ..control import MPC, PI, Constraints, LaguerreMPC
-from ..control.imc import IMC, nominal_internal_model, swing_parameters
+from ..control.imc import IMC, filter_gain, nominal_internal_model, swing_parameters
 from ..control.mpc import discretise_area_models
 from ..ident import (ExtremeLearningMachine, GreyBoxAreaModel, KalmanIdentifier, LeastSquares,
                      PredictionErrorSS, RecursiveLeastSquares)
@@ -179,15 +180,52 @@ def build_imc(study, system, controller_name: str, identifier_name: str | None, 
         identifier = build_identifier(study, identifier_name, seed_offset=seed, system=system,
                                       sample_time=inner.sample_time)
         intercept = intercept and study.uses_intercept(identifier_name)
+    check = None
+    if options.loop_check and options.filter_time_constant > 0:
+        check = imc_loop_check(system, filter_gain(options.filter_time_constant,
+                                                   inner.sample_time),
+                               "control" if options.model_input == "control"
+                               else options.measurement, study.simulation.dt)
     redesign = None
     if scenario == "adaptive":
         redesign = (area_redesign(system, identifier) if isinstance(identifier, GreyBoxAreaModel)
                     else swing_redesign(system))
+        if check is not None:
+            redesign = _checked_redesign(redesign, check)
     return IMC(inner, model, system.bias, model_input=options.model_input,
                identifier=identifier, intercept=intercept,
                update_period=options.update_period, warmup=options.warmup,
                filter_time_constant=options.filter_time_constant,
-               redesign=redesign, measurement=options.measurement)
+               redesign=redesign, measurement=options.measurement,
+               switching=options.switching, loop_check=check)
+
+
+def imc_loop_check(system, gain: float, loop_input: str, dt: float):
+    """The IMC's ``loop_check``: refuse an internal model whose IMC loop (inner controller,
+    filter gain ``gain``, model input ``loop_input``) is unstable on the nominal ``system``
+    (:func:`lfc.analysis.imc_loop.imc_loop_radius`), the plant the designer knows."""
+    def check(controller, model):
+        radius = imc_loop_radius(system, controller, model, filter_gain=gain,
+                                 model_input=loop_input, dt=dt)
+        if radius >= 1.0 - 1e-9:
+            return f"unsafe IMC loop: radius {radius:.4g} on the nominal plant"
+        return None
+    return check
+
+
+def _checked_redesign(redesign, check):
+    """``redesign`` whose deployed design must also keep the IMC loop stable (``check``
+    with the new controller and model); otherwise the previous design is restored."""
+    def checked(controller, model):
+        previous = controller.models_
+        outcome = redesign(controller, model)
+        if outcome is True:
+            reason = check(controller, model)
+            if reason is not None:
+                controller.set_models(previous)
+                return reason.replace("unsafe IMC loop", "unsafe: IMC loop", 1)
+        return outcome
+    return checked
 
 
 def controller_factory(study, system, controller_name: str, identifier_name: str | None = None,

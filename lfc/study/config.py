@@ -236,6 +236,8 @@ class IMCConfig(_Table):
     intercept: bool = True
     filter_time_constant: NonNegative = 0.0
     measurement: Literal["interval_mean", "sample"] = "interval_mean"
+    switching: Literal["bumpless", "plain"] = "bumpless"
+    loop_check: bool = True
 
 
 class LeastSquaresConfig(_Table):

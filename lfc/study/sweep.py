@@ -102,6 +102,7 @@ def _schema():
         description: str
         primary: str | dict[str, str]
         values: dict[str, Value]
+        vary_alone: bool = True
 
         @model_validator(mode="after")
         def _primary_exists(self):
@@ -140,6 +141,7 @@ def _schema():
         seeds: int = Field(ge=2)
         seeds_per_interpretation: int = Field(ge=2)
         hinge_axes: list[str] = []
+        combinations: list[dict[str, str]] = []
 
     class Fast(_Strict):
         seeds: int = Field(ge=2)
@@ -167,6 +169,16 @@ def _schema():
             for name in self.fast.groups:
                 if name not in self.groups:
                     raise ValueError(f"fast.groups: {name!r} is not one of {sorted(self.groups)}")
+            for j, combo in enumerate(self.sweep.combinations):
+                if len(combo) < 2:
+                    raise ValueError(f"sweep.combinations[{j}] must combine at least 2 axes")
+                for name, value in combo.items():
+                    if name not in self.axes:
+                        raise ValueError(f"sweep.combinations[{j}]: axis {name!r} is not one "
+                                         f"of {sorted(self.axes)}")
+                    if value not in self.axes[name].values:
+                        raise ValueError(f"sweep.combinations[{j}]: {value!r} is not a value "
+                                         f"of axis {name!r}")
             for axis_name, axis in self.axes.items():
                 if isinstance(axis.primary, dict) and set(axis.primary) != set(self.groups):
                     raise ValueError(f"axes.{axis_name}.primary must name a value for every "
@@ -378,6 +390,8 @@ def _interpretations(spec, group, mode) -> list:
         return out
     for axis_name in axes:
         axis = spec["axes"][axis_name]
+        if not axis["vary_alone"] and not fast:
+            continue                 # without effect at the primary: only in combinations
         for value_name, entry in axis["values"].items():
             if value_name == _primary_value(spec, axis_name, group):
                 continue
@@ -389,6 +403,21 @@ def _interpretations(spec, group, mode) -> list:
             out.append(Interpretation(group, f"{axis_name}={value_name}",
                                       ((axis_name, value_name),), seeds(n),
                                       entry["requires"], settings))
+    if not fast:
+        for combo in spec["sweep"]["combinations"]:
+            choices = tuple((a, v) for a, v in combo.items()
+                            if v != _primary_value(spec, a, group))
+            if len(choices) < 2:
+                continue             # the same as a one-axis interpretation for this group
+            settings, requires = primary, None
+            for a, v in choices:
+                entry = spec["axes"][a]["values"][v]
+                settings = _merge(settings, entry)
+                requires = requires or entry["requires"]
+            settings["_principle"] = "; ".join(spec["axes"][a]["values"][v]["principle"]
+                                              for a, v in choices)
+            out.append(Interpretation(group, "; ".join(f"{a}={v}" for a, v in choices),
+                                      choices, seeds(n_other), requires, settings))
     return out
 
 
