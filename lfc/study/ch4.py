@@ -10,13 +10,15 @@ from ..analysis.stats import claimed_direction, mean_interval, verdict
 from .artefacts import format_interval as fmt_iv
 from .build import build_controller, build_identifier
 from .claims import Claim, claim_verdict
-from .runs import accepted_fraction, compare, held_out_fit, model_updates, run_seeds
+from ..sim.plant import SimulationDiverged
+from .runs import (accepted_fraction, compare, held_out_fit, model_updates, run_case,
+                   run_seeds)
 
 __all__ = ["imc_table", "IMC_TABLE_HEADER", "paper_rows", "PAPER_HEADER", "adaptation_row",
            "model_parameter_rows", "comparison_lookup", "table_4_4_rows", "table_4_5_rows",
            "elm_cpu_rows", "model_size_rows", "elm_claims", "laguerre_stability",
            "TABLE_4_4_HEADER", "TABLE_4_5_HEADER", "CLAIM_HEADER", "filter_sensitivity",
-           "cpu_rows", "SENSITIVITY_HEADER", "pem_claims"]
+           "cpu_rows", "SENSITIVITY_HEADER", "pem_claims", "switching_rows", "SWITCHING_HEADER"]
 
 IMC_TABLE_HEADER = ["metric", "area", "case", "MPC published", "MPC ours", "IMC-MPC published",
                     "IMC static ours", "IMC adaptive ours", "claimed", "diff static",
@@ -263,6 +265,47 @@ def filter_sensitivity(study, system, case: str, maker, baseline_metrics, seeds,
                                  c.verdict(sign) if sign else claim])
                     diffs[tau, kind, metric, a] = c.difference
     return rows, diffs
+
+
+SWITCHING_HEADER = ["filter_time_constant", "controller", "switching", "runs",
+                    "diverged", "peak |df| [Hz] (mean [95% CI])", "rejected: unstable model",
+                    "rejected: unsafe IMC loop", "accepted"]
+
+
+def switching_rows(study, system, case: str, maker, seeds, taus, *, t_end=None) -> list:
+    """How a model switch is carried out, per filter time constant λ: the ``"bumpless"``
+    IMC that deploys only models with a stable IMC loop (the study's choice) against the
+    ``"plain"`` one that keeps its filter state and deploys any stable model.
+
+    ``maker(kind, **imc_overrides)`` is a controller factory (``kind``: "IMC static" or
+    "IMC adaptive"). Each row: λ, controller, switching, runs, diverged runs, the peak
+    |Δf| over the areas (mean over the runs that did not diverge), and the decisions on
+    the identified models summed over the runs.
+    """
+    rows = []
+    for tau in taus:
+        for kind in ("IMC static", "IMC adaptive"):
+            for switching, check in (("bumpless", True), ("plain", False)):
+                make = maker(kind, filter_time_constant=tau, switching=switching,
+                             loop_check=check)
+                peaks, diverged, counts = [], 0, {"unstable": 0, "unsafe": 0, "accepted": 0}
+                for seed in seeds:
+                    controller = make(seed)
+                    try:
+                        trace = run_case(study, system, case, controller, seed=seed,
+                                         t_end=t_end)
+                        peaks.append(float(np.max(np.abs(trace.df))))
+                    except SimulationDiverged:
+                        diverged += 1
+                    for update in controller.model_updates_:
+                        unsafe = "unsafe IMC loop" in (update.reason or "")
+                        counts["unsafe"] += unsafe
+                        counts["unstable"] += update.decision == "unstable" and not unsafe
+                        counts["accepted"] += update.decision == "accepted"
+                peak = fmt_iv(mean_interval(peaks)) if peaks else "-"
+                rows.append([tau, kind, switching, len(seeds), diverged, peak,
+                             counts["unstable"], counts["unsafe"], counts["accepted"]])
+    return rows
 
 
 def cpu_rows(runs: dict, cases, controllers, fast: bool) -> list:

@@ -76,35 +76,27 @@ improvements.
   caption: [Filter sensitivity, case I (6 seeds): the IMC-MPC and its paired difference from the MPC, with verdicts on the thesis's case I direction.])
 ]
 
-*Why the filtered runs nearly diverge.* With λ > 0 and interval means, the mean Δf overshoot
-of case I is 4.5–8 Hz (static: 6.5, 8.0, 7.3 Hz at λ = 0.2 s; 5.0, 6.7, 5.1 Hz at 0.5 s;
-4.5, 4.7, 4.5 Hz at 1 s, areas 1–3), and the 95 % intervals reach below zero because the seeds
-spread widely: at λ = 0.5 s three of the 6 exceed 10 Hz and one stays under 1 Hz. With the start-of-interval sample
-(`measurement = "sample"`, the former reading) the same runs give 0.8–1.1 Hz at λ = 0.2 s,
-1.6–1.8 Hz at 0.5 s and 2.5–3.0 Hz at 1 s. The static and adaptive scenarios hardly
-differ, so the redesign is not the cause. Neither is an error in the interval-mean bookkeeping:
-with the nominal internal model the two readings give the same overshoot (0.71 against
-0.69 Hz, λ = 0.5 s, seed 0). The tests check that d̂ is then the swing equation's
-response to the load alone (within 3·10#super[−4] Hz), and that least squares on noise-free
-interval means returns the exact ZOH swing equation (within 3·10#super[−4]). No update
-is frozen in either reading, so the excitation and freeze rules are not the cause either.
-The cause is the identified models. The swing equation's own pole is
-a = 0.988–0.992 per 0.1 s, and the interval mean removes the bias that kept the
-start-of-interval fits well inside the unit circle. The closed-loop noisy data then scatter the
-PEM estimate around the true pole. Over the 6 seeds at λ = 0.5 s, 119 of 156 updates
-identify an unstable model and are rejected, and 92 % of the 37 accepted models have a
-spectral radius above 0.99 (median 0.993, with strong spurious coupling between areas). With
-the sample, 153 of 156 are accepted, with median radius 0.960. With F = 1 none of this
-matters, but with F ≠ 1 the inner MPC sees
-$y + (1 - F)(hat(y) - y)$, and the model error $(1 - F)(hat(G) - G)$ closes a loop
-ΔPc → ΔPm → ΔP → $hat(G)$ → MPC that is absent when $hat(G) = G$. For the model
-accepted at 5 s in seed 0 (eigenvalues 0.430, 0.884, 0.998), this loop at λ = 0.5 s has a
-closed-loop pole of modulus ≈ 1.0009 per sample, a growing oscillation of about 0.15 Hz
-(e-folding time about 110 s). It is measured from the decay of a 160-s noise-free step response
-with that model held fixed. The same model fed start-of-interval samples gives 0.997, which is stable. A
-30-s run therefore grows to several hertz without reaching the divergence bound. This is a
-property of the interval-mean reading combined with a filter and an identified model, not a bug.
-The rejection rule tests only the model's own stability, not that of the loop it closes.
+*Model switches with a filter.* With F = 1 the inner MPC sees y, whatever the model. With
+F ≠ 1 it sees $hat(y) + F(y - hat(y))$, and two details that the thesis does not discuss
+decide whether an adaptive IMC works. First, when a new model takes over, its output
+$hat(y)$ differs from the old model's. If the filter keeps its state, that difference reaches
+the MPC as a step that decays only with λ. The MPC answers it, the answer excites the next
+identification, and a 30-s case-I run can swing by several hertz. Our IMC switches
+bumplessly: the filtered estimate is re-referenced to the new model, so that the MPC's input
+does not jump (`[imc] switching`). Second, a stable model does not make a stable IMC loop. The
+model error closes a loop through $(1 - F)(hat(G) - G)$, which is absent when
+$hat(G) = G$. `lfc.analysis.imc_loop` writes the IMC with a linear inner controller, internal
+model and filter as one LTI recurrence. The tests check that it reproduces the simulated loop
+sample by sample, and that its spectral radius predicts divergence. Our IMC deploys a model
+only if this loop is stable on the nominal plant, the plant the designer knows
+(`[imc] loop_check`). The check does nothing for F = 1. The table compares this IMC with the
+naive one (neither rule) on the same seeds. The sweep runs the naive one with every
+filter (`switching = plain`), so that no verdict rests on either choice.
+
+#text(size: 7.5pt)[
+#csv-table("/paper/generated/ch4_imc_pem/tables/filter_switching.csv",
+  caption: [Case I with a filter: bumpless switching with the IMC-loop check (ours) against the naive IMC, same seeds; the decisions are summed over the runs.])
+]
 
 #csv-table("/paper/generated/ch4_imc_pem/timings/cpu_times.csv",
   caption: [Wall time of one 30-s run and of one re-identification (this machine, Python).])
