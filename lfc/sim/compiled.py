@@ -26,8 +26,9 @@ from dataclasses import dataclass
 import numba
 import numpy as np
 
-__all__ = ["CompiledLaw", "LinearLaw", "LinearController", "fused_loop", "plant_step",
-           "measure_ace", "hold_and_step", "DIVERGED", "NONFINITE_CONTROL"]
+__all__ = ["CompiledLaw", "LinearLaw", "LinearController", "fused_loop", "batch_loop",
+           "plant_step", "measure_ace", "area_ace", "hold_and_step", "DIVERGED",
+           "NONFINITE_CONTROL", "CONTROL_ROW"]
 
 #: Status codes of :func:`fused_loop` besides 0 (completed).
 DIVERGED, NONFINITE_CONTROL = 1, 2
@@ -138,14 +139,20 @@ class LinearController:
         raise NotImplementedError
 
 
+@numba.njit(cache=True, nogil=True, inline="always")
+def area_ace(x, bias, i):  # pragma: no cover - compiled
+    """ACE_i = ΔPtie_i + β_i Δf_i (3.11) of area ``i`` of the state x (the plant's order)."""
+    return x[4 * i + 3] + bias[i] * x[4 * i + 2]
+
+
 @numba.njit(cache=True, nogil=True)
 def measure_ace(x, bias, ace):  # pragma: no cover - compiled
-    """ACE_i = ΔPtie_i + β_i Δf_i (3.11) of the state x, in place; the plant's own order."""
+    """ACE (3.11) of every area of the state x into ``ace``, in place (:func:`area_ace`)."""
     for i in range(ace.shape[0]):
-        ace[i] = x[4 * i + 3] + bias[i] * x[4 * i + 2]
+        ace[i] = area_ace(x, bias, i)
 
 
-@numba.njit(cache=True, nogil=True)
+@numba.njit(cache=True, nogil=True, inline="always")
 def plant_step(Ad, Bc, Bl, bias, x, x_new, u, load, k, grc_step, bound,
                out):  # pragma: no cover - compiled
     """One exact plant step from row k to k + 1 under the held ΔPc ``u``, in place.
@@ -172,12 +179,15 @@ def plant_step(Ad, Bc, Bl, bias, x, x_new, u, load, k, grc_step, bound,
             d = x_new[i] - x[i]
             x_new[i] = x[i] + min(max(d, -grc_step), grc_step)
     bad = False
-    for i in range(n):
-        x[i] = x_new[i]
-        out[i % 4, k + 1, i // 4] = x_new[i]
-        if not abs(x_new[i]) <= bound:                          # also catches NaN
-            bad = True
-    measure_ace(x, bias, out[4, k + 1])
+    for a in range(m):                  # area by area: no index arithmetic, no array views
+        for q in range(4):
+            i = 4 * a + q
+            x[i] = x_new[i]
+            out[q, k + 1, a] = x_new[i]
+            if not abs(x_new[i]) <= bound:                      # also catches NaN
+                bad = True
+    for a in range(m):
+        out[4, k + 1, a] = area_ace(x, bias, a)
     return bad
 
 
@@ -237,35 +247,110 @@ def fused_loop(Ad, Bc, Bl, bias, load, ratio, pi_law, Kp, Ki, Ts, Kx, Kz, veloci
     x, x_prev, x_new = np.zeros(n), np.zeros(n), np.zeros(n)
     ace, u, u_new, integral = np.zeros(m), np.zeros(m), np.zeros(m), np.zeros(m)
     out[:, 0, :] = 0.0
+    last = n_steps - 1
     for k in range(n_steps):
-        if k % ratio == 0:
-            measure_ace(x, bias, ace)                                # ACE (3.11)
+        if k % ratio == 0:                      # a controller sample; the law is chosen once
             for i in range(m):
-                if pi_law:
+                ace[i] = area_ace(x, bias, i)                        # ACE (3.11)
+            if pi_law:                                               # Sec. 3.5a
+                for i in range(m):
                     u_req = Kp[i] * ace[i] + Ki[i] * integral[i]
                     inc = Ts * ace[i]
                     integral[i] = integral[i] + inc                  # forward Euler
-                else:
-                    s = 0.0
-                    for j in range(n):
-                        s += Kx[i, j] * (x[j] - x_prev[j] if velocity else x[j])
-                    for j in range(m):
-                        s += Kz[i, j] * (ace[j] if velocity else u[j])
-                    u_req = u[i] - s                                 # u(k−1) + Δu (4.23)
-                    inc = 0.0
-                if not np.isfinite(u_req):
-                    return NONFINITE_CONTROL, k
-                applied = min(max(u_req, low[i]), high[i])
-                if pi_law:
+                    if not np.isfinite(u_req):
+                        return NONFINITE_CONTROL, k
+                    applied = min(max(u_req, low[i]), high[i])
                     excess = u_req - applied
                     if abs(excess) > 1e-12 and Ki[i] * inc * excess > 0.0:
                         integral[i] = integral[i] - inc              # conditional integration
-                u_new[i] = applied
+                    u_new[i] = applied
+            else:                                                    # (4.22)-(4.23)
+                for i in range(m):
+                    s = 0.0
+                    if velocity:
+                        for j in range(n):
+                            s += Kx[i, j] * (x[j] - x_prev[j])
+                        for j in range(m):
+                            s += Kz[i, j] * ace[j]
+                    else:
+                        for j in range(n):
+                            s += Kx[i, j] * x[j]
+                        for j in range(m):
+                            s += Kz[i, j] * u[j]
+                    u_req = u[i] - s                                 # u(k−1) + Δu (4.23)
+                    if not np.isfinite(u_req):
+                        return NONFINITE_CONTROL, k
+                    u_new[i] = min(max(u_req, low[i]), high[i])
             for i in range(m):
                 u[i] = u_new[i]                                      # u(k), the applied ΔPc
             for j in range(n):
                 x_prev[j] = x[j]
-        done = hold_and_step(Ad, Bc, Bl, bias, x, x_new, u, load, k, grc_step, bound, out, U)
-        if done[0] >= 0:
-            return done
+        for i in range(m):                      # hold_and_step, without its call and tuple
+            U[k, i] = u[i]
+        if k == last:
+            return 0, k
+        if plant_step(Ad, Bc, Bl, bias, x, x_new, u, load, k, grc_step, bound, out):
+            return DIVERGED, k + 1
     return 0, n_steps - 1
+
+
+#: Row of the applied ΔPc in the ``rows`` of :func:`batch_loop` (rows 0-4 are those of
+#: ``out`` in :func:`fused_loop`: ΔPg, ΔPm, Δf, ΔPtie, ACE).
+CONTROL_ROW = 5
+
+
+@numba.njit(cache=True, nogil=True, parallel=True)
+def batch_loop(Ad, Bc, Bl, bias, load, ratio, pi_law, Kp, Ki, Ts, Kx, Kz, velocity, low, high,
+               grc_step, bound, rows, dest, status, step, last):  # pragma: no cover - compiled
+    """Run :func:`fused_loop` for S scenarios in one call, in parallel over the scenarios.
+
+    Scenario s is exactly ``fused_loop`` on its own slices (``Ad[s]``, ``Kp[s]``, ...), so
+    it rounds as the single run does, and no scenario depends on another or on the number
+    of threads. Each thread runs its scenarios into one reused scratch trace
+    (5 + 1 signals of ``n_steps`` rows) and copies only the requested ``rows`` out.
+
+    Parameters
+    ----------
+    Ad, Bc, Bl : ndarray (S, n, n), (S, n, m), (S, n, m)
+        ZOH plants, as for :func:`fused_loop`.
+    bias : ndarray (S, m)
+    load : ndarray (L, n_steps, m)
+        ΔPL held over each step, L = 1 (shared by every scenario) or S.
+    ratio, pi_law, velocity, grc_step, bound
+        Shared by the scenarios, as for :func:`fused_loop`.
+    Kp, Ki : ndarray (S, m)
+    Ts : ndarray (S,)
+    Kx, Kz : ndarray (S, m, n), (S, m, m)
+    low, high : ndarray (S, m)
+    rows : ndarray of int (R,)
+        Signals to keep: 0-4 the rows of ``fused_loop``'s ``out``, :data:`CONTROL_ROW` the
+        applied ΔPc.
+    dest : ndarray (R, S, n_steps, m), out
+        The kept signals; every row of a scenario that did not complete is NaN.
+    status, step : ndarray of int (S,), out
+        ``fused_loop``'s (status, k) of each scenario.
+    last : ndarray (S, 4, m), out
+        The state (ΔPg, ΔPm, Δf, ΔPtie) at row ``step[s]``: the diverged state, for the
+        message.
+    """
+    n_scen, n_steps, m = Ad.shape[0], load.shape[1], Bc.shape[2]
+    n_blocks = min(n_scen, numba.get_num_threads())
+    for b in numba.prange(n_blocks):
+        out = np.empty((5, n_steps, m))
+        U = np.empty((n_steps, m))
+        for s in range(b, n_scen, n_blocks):
+            load_s = load[s] if load.shape[0] > 1 else load[0]
+            st, k = fused_loop(Ad[s], Bc[s], Bl[s], bias[s], load_s, ratio, pi_law, Kp[s], Ki[s],
+                               Ts[s], Kx[s], Kz[s], velocity, low[s], high[s], grc_step, bound,
+                               out, U)
+            status[s], step[s] = st, k
+            for q in range(4):
+                for a in range(m):
+                    last[s, q, a] = out[q, k, a]
+            for r in range(rows.shape[0]):
+                if st != 0:
+                    dest[r, s] = np.nan
+                elif rows[r] == CONTROL_ROW:
+                    dest[r, s] = U
+                else:
+                    dest[r, s] = out[rows[r]]
