@@ -6,7 +6,7 @@ import pytest
 
 import lfc
 from lfc.analysis import metrics
-from lfc.control import PI, Constraints, LaguerreMPC
+from lfc.control import MPC, PI, Constraints, LaguerreMPC
 from lfc.sim import SimulationDiverged, perturbed_systems, simulate_batch
 
 SIGNALS = ("df", "dPg", "dPm", "dPtie", "ace", "u", "dPL")
@@ -23,29 +23,115 @@ def _loads(n):
             lfc.disturbance.noise(0.01, seed=k, n_areas=3) for k in range(n)]
 
 
-@pytest.mark.parametrize("make", ["pi", "laguerre", "constrained"])
-def test_scenario_k_equals_the_single_run(system, make):
-    plants = perturbed_systems(system, 3, 0.2, seed=11)
-    loads = _loads(3)
-    ctrl = {"pi": lambda: PI(system),
+def _controller(system, make):
+    return {"pi": lambda: PI(system),
+            "pi Kp": lambda: PI(system, proportional_gain=-0.2, integral_gain=-0.4),
             "laguerre": lambda: LaguerreMPC(system, a=0.3, N=4, prediction_horizon=30,
                                             sample_time=0.1),
+            "mpc input": lambda: MPC(system, sample_time=0.1, prediction_horizon=20,
+                                     control_horizon=3, augmentation="input"),
             "constrained": lambda: LaguerreMPC(system, a=0.3, N=4, prediction_horizon=30,
                                                sample_time=0.1,
-                                               constraints=Constraints(du_max=2e-3, du_min=-2e-3))
-            }[make]()
-    kw = dict(t_end=8.0, control_limits=(-0.25, 0.25), generation_rate_limit=0.5)
+                                               constraints=Constraints(du_max=2e-3, du_min=-2e-3)),
+            "none": lambda: None}[make]()
+
+
+#: The path each controller's scenarios take in the batch.
+BATCH_PATH = {"pi": "compiled-batch", "pi Kp": "compiled-batch", "laguerre": "compiled-batch",
+              "mpc input": "compiled-batch", "none": "compiled-batch", "constrained": "compiled"}
+
+
+@pytest.mark.parametrize("options", ["GRC and limits", "plain"])
+@pytest.mark.parametrize("make", list(BATCH_PATH))
+def test_scenario_k_equals_the_single_run(system, make, options):
+    plants = perturbed_systems(system, 3, 0.2, seed=11)
+    loads = _loads(3)
+    ctrl = _controller(system, make)
+    kw = dict(t_end=8.0)
+    if options != "plain":
+        kw.update(control_limits=(-0.15, 0.15), generation_rate_limit=0.2)
     batch = simulate_batch(plants, ctrl, loads, **kw)
     assert batch.signal("df").shape == (3, 801, 3)
     for k in range(3):
         single = lfc.simulate(plants[k], ctrl, loads[k], **kw)
         generic = lfc.simulate(plants[k], ctrl, loads[k], path="generic", **kw)
-        assert batch.metadata[k]["path"] == single.metadata["path"]
+        assert batch.metadata[k]["path"] == BATCH_PATH[make]
+        assert single.metadata["path"] == "compiled"
         for s in SIGNALS:
-            np.testing.assert_allclose(batch.signal(s)[k], single.signal(s), rtol=0, atol=1e-12)
-            np.testing.assert_allclose(batch.signal(s)[k], generic.signal(s), rtol=0, atol=1e-12)
+            # the batched kernel runs the single run's arithmetic: equal to the last bit
+            np.testing.assert_array_equal(batch.signal(s)[k], single.signal(s), err_msg=s)
+            np.testing.assert_allclose(batch.signal(s)[k], generic.signal(s), rtol=0, atol=1e-12,
+                                       err_msg=s)
+        meta = {key: v for key, v in batch.metadata[k].items() if key not in ("wall_time", "path")}
+        assert meta == {key: v for key, v in single.metadata.items()
+                        if key not in ("wall_time", "path", "controller_compute_time")} | {
+            "controller_compute_time": meta["controller_compute_time"]}
         np.testing.assert_array_equal(batch.scenario(k).df, batch.signal("df")[k])
-    assert batch.metadata[0]["path"] == "compiled"
+    if options != "plain" and make != "none":    # the limits and the GRC were active
+        assert np.isclose(np.abs(batch.signal("u")).max(), 0.15)
+        assert np.isclose(np.abs(np.diff(batch.signal("dPm"), axis=1)).max(), 0.2 * 0.01)
+
+
+def test_a_shared_load_and_a_shared_plant_equal_their_per_scenario_copies(system):
+    # The batched path samples a shared disturbance once and discretises a shared system
+    # once; chunking the scenarios (more than BATCH_CHUNK) must not change them either.
+    from lfc.sim import batch as batch_module
+    load = lfc.disturbance.step([0.1, 0.2, -0.1]) + lfc.disturbance.noise(0.01, seed=3, n_areas=3)
+    pi = PI(system)
+    n = 5
+    shared = simulate_batch(system, pi, load, t_end=3.0, signals=("df", "u", "dPL"))
+    copies = simulate_batch([system] * n, [PI(system) for _ in range(n)], [load] * n,
+                            t_end=3.0, signals=("u", "dPL", "df"))
+    old = batch_module.BATCH_CHUNK
+    try:
+        batch_module.BATCH_CHUNK = 2
+        chunked = simulate_batch([system] * n, pi, [load] * n, t_end=3.0, signals=("df",))
+    finally:
+        batch_module.BATCH_CHUNK = old
+    single = lfc.simulate(system, pi, load, t_end=3.0)
+    assert list(copies.signals) == ["u", "dPL", "df"]
+    for s in ("df", "u", "dPL"):
+        np.testing.assert_array_equal(shared.signal(s)[0], single.signal(s))
+        np.testing.assert_array_equal(copies.signal(s), np.repeat(shared.signal(s), n, axis=0))
+    np.testing.assert_array_equal(chunked.signal("df"), copies.signal("df"))
+
+
+def test_mixed_laws_run_each_scenario_on_its_own_path(system):
+    ctrls = [PI(system), _controller(system, "laguerre"), None]
+    load = lfc.disturbance.step([0.1, 0.2, -0.1])
+    batch = simulate_batch(system, ctrls, load, t_end=3.0)
+    assert [m["path"] for m in batch.metadata] == ["compiled"] * 3
+    generic = simulate_batch(system, ctrls[:2], load, t_end=3.0, path="generic")
+    assert [m["path"] for m in generic.metadata] == ["generic"] * 2
+    for k in range(3):
+        single = lfc.simulate(system, ctrls[k], load, t_end=3.0)
+        np.testing.assert_array_equal(batch.signal("df")[k], single.df)
+    for k in range(2):
+        np.testing.assert_allclose(generic.signal("df")[k], batch.signal("df")[k], rtol=0,
+                                   atol=1e-12)
+
+
+def test_the_batch_does_not_depend_on_the_number_of_threads(system):
+    import numba
+    if numba.config.NUMBA_NUM_THREADS < 2:
+        pytest.skip("needs numba with at least 2 threads")
+    plants = perturbed_systems(system, 7, 0.3, seed=2)
+    gains = [PI(system, proportional_gain=-0.1 * (k % 3), integral_gain=-0.3 - 0.05 * k)
+             for k in range(7)]
+    runs = {}
+    before = numba.get_num_threads()
+    try:
+        for n in (1, 2, 3 if numba.config.NUMBA_NUM_THREADS >= 3 else 2):
+            numba.set_num_threads(n)
+            runs[n] = simulate_batch(plants, gains, _loads(7), t_end=4.0,
+                                     generation_rate_limit=0.5, on_divergence="record")
+    finally:
+        numba.set_num_threads(before)
+    assert {m["path"] for m in runs[1].metadata} == {"compiled-batch"}
+    for n in runs:
+        for s in SIGNALS:
+            np.testing.assert_array_equal(runs[n].signal(s), runs[1].signal(s), err_msg=s)
+        np.testing.assert_array_equal(runs[n].diverged, runs[1].diverged)
 
 
 def test_metrics_are_vectorised_over_the_batch(system):

@@ -106,7 +106,8 @@ def monte_carlo(plants, controller, disturbance, t_end: float, dt: float = 0.01,
     nadir[unstable], settle[unstable] = np.nan, np.nan
     paths = {m.get("path") for m in batch.metadata} - {"diverged"}
     return RobustnessResult(controller.describe(), nadir, settle, unstable, radius,
-                            "compiled" if paths == {"compiled"} else "generic")
+                            "compiled" if paths and paths <= {"compiled", "compiled-batch"}
+                            else "generic")
 
 
 def ecdf(values: np.ndarray):

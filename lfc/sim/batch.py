@@ -12,18 +12,19 @@ from __future__ import annotations
 
 import time
 from dataclasses import dataclass, field
+from numbers import Integral, Real
 from typing import Any, Callable, Sequence
 
+import numba
 import numpy as np
-
-from numbers import Integral, Real
 
 from .._validation import Interval, check_positive, validate_parameters
 from ..model.system import PowerSystem
+from .compiled import CONTROL_ROW, DIVERGED, NONFINITE_CONTROL, LinearLaw, batch_loop
 from .plant import LinearPlant, SimulationDiverged
 from .signals import SIGNALS
-from .simulate import (check_load, check_loop, check_trace_size, compiled_law, one_blas_thread,
-                       run_compiled, simulate)
+from .simulate import (_simulate, check_loop, check_trace_size, compiled_law, divergence,
+                       one_blas_thread, run_metadata, sample_load)
 from .trace import Trace
 
 __all__ = ["BatchTrace", "simulate_batch", "perturbed_systems", "PERTURBED_FIELDS"]
@@ -105,6 +106,19 @@ def _items(value):
     return list(value) if isinstance(value, (list, tuple)) else None
 
 
+def _pick(value, k):
+    """Item ``k`` of a per-scenario sequence, or the shared item."""
+    return value[k] if isinstance(value, (list, tuple)) else value
+
+
+#: Scenarios per call of the batched kernel: bounds the stacked plants and the per-scenario
+#: loads held at once (128 x 30,001 x 3 x 8 B = 92 MB for the 300 s three-area run).
+BATCH_CHUNK = 128
+
+#: Row of each signal in :func:`~lfc.sim.compiled.batch_loop`'s ``rows`` (ΔPL is the input).
+_ROWS = {"dPg": 0, "dPm": 1, "df": 2, "dPtie": 3, "ace": 4, "u": CONTROL_ROW}
+
+
 def simulate_batch(systems, controllers=None, disturbances=None, t_end: float = 30.0,
                    dt: float = 0.01, *, generation_rate_limit: float | None = None,
                    control_limits: tuple[float, float] | None = None,
@@ -117,21 +131,31 @@ def simulate_batch(systems, controllers=None, disturbances=None, t_end: float = 
     length, the number of scenarios. A controller shared by several scenarios is reset
     before each, as ``simulate`` does.
 
+    When every scenario's controller has a :class:`~lfc.sim.compiled.LinearLaw` of one kind
+    and sample time (the PI, the unconstrained MPC and Laguerre MPC, or no controller), one
+    compiled call runs all scenarios in parallel (:func:`~lfc.sim.compiled.batch_loop`,
+    ``metadata[k]["path"] == "compiled-batch"``); scenario k is computed exactly as
+    ``simulate`` computes it. Otherwise (constrained MPC, IMC, any other controller) each
+    scenario runs through ``simulate``'s own path ("compiled" or "generic").
+
     Parameters
     ----------
     systems : PowerSystem or sequence of PowerSystem
         The plants (e.g. from :func:`perturbed_systems`).
     controllers : Controller, sequence of Controller, or None
     disturbances : Disturbance, sequence of Disturbance, or None
-        E.g. one disturbance per seed or amplitude.
-    t_end, dt, generation_rate_limit, control_limits, path
+        E.g. one disturbance per seed or amplitude; a shared one is sampled once.
+    t_end, dt, generation_rate_limit, control_limits
         As for :func:`~lfc.sim.simulate`.
     signals : sequence of str, default all of SIGNALS
         Signals to keep; fewer signals fit more scenarios in
-        :data:`lfc.sim.MAX_TRACE_BYTES`.
+        :data:`lfc.sim.MAX_TRACE_BYTES` (the batched path writes only these).
     on_divergence : {"raise", "record"}, default "raise"
         "record" keeps going when a scenario diverges: ``BatchTrace.diverged`` marks it,
-        its message is kept and its rows after the divergence are NaN.
+        its message is kept and its rows are NaN.
+    path : {"auto", "compiled", "generic"}, default "auto"
+        As for :func:`~lfc.sim.simulate`; "auto" and "compiled" take the batched path when
+        it applies, "generic" runs every scenario in the generic loop.
 
     Returns
     -------
@@ -152,77 +176,164 @@ def simulate_batch(systems, controllers=None, disturbances=None, t_end: float = 
     if unknown or not signals:
         raise ValueError(f"The 'signals' parameter of simulate_batch must name signals of "
                          f"{sorted(SIGNALS)}. Got {signals!r} instead.")
-    def pick(value, k):
-        return value[k] if isinstance(value, (list, tuple)) else value
-
-    first = pick(systems, 0)
+    first = _pick(systems, 0)
     if not isinstance(first, PowerSystem):
         raise TypeError(f"The 'systems' parameter of simulate_batch must hold lfc.PowerSystem "
                         f"objects. Got {type(first).__name__} instead.")
     n_areas = first.n_areas
+    for k in range(n_scen):
+        system = _pick(systems, k)
+        if not isinstance(system, PowerSystem) or system.n_areas != n_areas:
+            raise ValueError(f"systems[{k}] of simulate_batch must be an lfc.PowerSystem "
+                             f"with {n_areas} areas like systems[0].")
     dt = check_positive(dt, "dt", "simulate_batch")
     t_end = check_positive(t_end, "t_end", "simulate_batch")
     n_steps = check_trace_size(t_end, dt, n_areas, "simulate_batch", n_signals=len(signals),
                                n_scenarios=n_scen)
     t = np.arange(n_steps) * dt
-    out = {s: np.empty((n_scen, n_steps, n_areas)) for s in signals}
-    diverged = np.zeros(n_scen, dtype=bool)
-    messages, metadata = [""] * n_scen, [{} for _ in range(n_scen)]
-    plants: dict[int, LinearPlant] = {}
     # Thousands of 12x12 products and 18x18 exponentials: BLAS threads only cost here.
     with one_blas_thread():
+        def plant_of(system):
+            return LinearPlant(system, dt, generation_rate_limit=generation_rate_limit,
+                               control_limits=control_limits)
+
+        plant0 = plant_of(first)
+        runs = _Scenarios(systems, controllers, disturbances, n_scen, plant0, path)
+        if runs.batched:
+            kept = [s for s in signals if s in _ROWS]
+            rows = np.array([_ROWS[s] for s in kept], dtype=np.int64)
+            traces = np.empty((len(rows), n_scen, n_steps, n_areas))
+            out = {s: np.empty((n_scen, n_steps, n_areas)) for s in signals if s not in _ROWS}
+            outcome = _run_batched(runs, plant0, plant_of, t, rows, traces, out, on_divergence)
+            out.update(zip(kept, traces))
+        else:
+            out = {s: np.empty((n_scen, n_steps, n_areas)) for s in signals}
+            outcome = _run_each(runs, plant0, plant_of, t_end, out, on_divergence)
+    return BatchTrace(t, {s: out[s] for s in signals}, *outcome)
+
+
+class _Scenarios:
+    """The checked scenarios: (system, controller, disturbance, ratio) of each, their laws
+    (one per distinct controller) and whether one batched kernel call can run them all."""
+
+    def __init__(self, systems, controllers, disturbances, n_scen, plant0, path):
+        self.n, self.path = n_scen, path
+        self.systems, self.controllers, self.disturbances = systems, controllers, disturbances
+        self.shared_system = _items(systems) is None
+        self.shared_load = _items(disturbances) is None
+        self.checked, laws = [], {}
         for k in range(n_scen):
-            system, ctrl = pick(systems, k), pick(controllers, k)
-            dist = pick(disturbances, k)
-            if not isinstance(system, PowerSystem) or system.n_areas != n_areas:
-                raise ValueError(f"systems[{k}] of simulate_batch must be an lfc.PowerSystem "
-                                 f"with {n_areas} areas like systems[0].")
-            try:
-                trace_or_parts = _one(system, ctrl, dist, t, dt, generation_rate_limit,
-                                      control_limits, path, plants)
-            except SimulationDiverged as exc:
+            ctrl = _pick(controllers, k)
+            dist, ratio = check_loop(plant0, ctrl, _pick(disturbances, k), "simulate_batch",
+                                     names=("controllers", "disturbances"))
+            if id(ctrl) not in laws:
+                laws[id(ctrl)] = compiled_law(plant0, ctrl, path, "simulate_batch")
+            self.checked.append((ctrl, dist, ratio, laws[id(ctrl)]))
+        self.distinct_controllers = {id(c): c for c, *_ in self.checked if c is not None}
+        signature = {(type(law), law.kind if type(law) is LinearLaw else None,
+                      law.velocity if type(law) is LinearLaw else None, ratio, ctrl is None)
+                     for ctrl, _, ratio, law in self.checked}
+        only = next(iter(signature))
+        # One kind, one sample time, all with or all without a controller: one kernel.
+        self.batched = len(signature) == 1 and only[0] is LinearLaw
+
+    def system(self, k):
+        return _pick(self.systems, k)
+
+
+def _run_each(runs, plant0, plant_of, t_end, out, on_divergence):
+    """Every scenario through :func:`~lfc.sim.simulate`'s own path, into ``out``; returns
+    (diverged, messages, metadata)."""
+    diverged = np.zeros(runs.n, dtype=bool)
+    messages, metadata = [""] * runs.n, [{} for _ in range(runs.n)]
+    for k in range(runs.n):
+        ctrl, dist, _, _ = runs.checked[k]
+        plant = plant0 if runs.shared_system or k == 0 else plant_of(runs.system(k))
+        try:
+            trace = _simulate(runs.system(k), ctrl, dist, t_end, None, plant, None, None, None,
+                              runs.path, owner="simulate_batch", names=("controllers", "disturbances"))
+        except SimulationDiverged as exc:
+            if on_divergence == "raise":
+                raise SimulationDiverged(f"scenario {k}: {exc}") from None
+            diverged[k], messages[k] = True, str(exc)
+            for s in out:
+                out[s][k] = np.nan
+            metadata[k] = _diverged_metadata(ctrl, dist)
+            continue
+        metadata[k] = trace.metadata
+        for s in out:
+            out[s][k] = trace.signal(s)
+    return diverged, messages, metadata
+
+
+def _diverged_metadata(controller, disturbance) -> dict:
+    return {"path": "diverged",
+            "controller": controller.describe() if controller is not None else "none",
+            "seeds": list(disturbance.seeds)}
+
+
+def _run_batched(runs, plant0, plant_of, t, rows, traces, out, on_divergence):
+    """All scenarios through :func:`~lfc.sim.compiled.batch_loop`, :data:`BATCH_CHUNK` at a
+    time; ``traces`` receives the signals of ``rows``, ``out`` the load ΔPL if requested.
+    Returns (diverged, messages, metadata)."""
+    n_scen, n_steps, n_areas = runs.n, len(t), plant0.n_areas
+    ctrl0, dist0, ratio, law0 = runs.checked[0]
+    has_controller = ctrl0 is not None
+    for ctrl in runs.distinct_controllers.values():
+        ctrl.reset()                    # the compiled path does not call it: reset once
+    shared_load = sample_load(dist0, t, n_areas)[None] if runs.shared_load else None
+    low, high = np.full(n_areas, -np.inf), np.full(n_areas, np.inf)
+    if plant0.control_limits is not None and has_controller:
+        low[:], high[:] = plant0.control_limits
+    grc = -1.0 if plant0.generation_rate_limit is None else \
+        plant0.generation_rate_limit * plant0.dt
+    status = np.empty(n_scen, dtype=np.int64)
+    step = np.empty(n_scen, dtype=np.int64)
+    last = np.empty((n_scen, 4, n_areas))
+    names = {i: c.describe() for i, c in runs.distinct_controllers.items()}
+    diverged = np.zeros(n_scen, dtype=bool)
+    messages, metadata = [""] * n_scen, [{} for _ in range(n_scen)]
+    for c0 in range(0, n_scen, BATCH_CHUNK):
+        chunk = range(c0, min(c0 + BATCH_CHUNK, n_scen))
+        plants = [plant0 if runs.shared_system or k == 0 else plant_of(runs.system(k))
+                  for k in chunk]
+        Ad, Bc, Bl = (np.stack(m) for m in zip(*(p.discrete_matrices() for p in plants)))
+        laws = [runs.checked[k][3] for k in chunk]
+        load = shared_load if shared_load is not None else \
+            np.stack([sample_load(runs.checked[k][1], t, n_areas) for k in chunk])
+        start = time.perf_counter()
+        batch_loop(Ad, Bc, Bl, np.stack([p.system.bias for p in plants]), load,
+                   ratio if has_controller else n_steps, law0.kind == "pi",
+                   np.stack([w.proportional_gain for w in laws]),
+                   np.stack([w.integral_gain for w in laws]),
+                   np.array([w.sample_time for w in laws]),
+                   np.stack([w.state_gain for w in laws]),
+                   np.stack([w.output_gain for w in laws]), law0.velocity,
+                   np.tile(low, (len(chunk), 1)), np.tile(high, (len(chunk), 1)), float(grc),
+                   float(plant0.divergence_bound), rows, numba.get_num_threads(),
+                   traces[:, c0:chunk.stop],
+                   status[c0:chunk.stop], step[c0:chunk.stop], last[c0:chunk.stop])
+        share = (time.perf_counter() - start) / len(chunk)
+        if "dPL" in out:
+            out["dPL"][c0:chunk.stop] = load
+        for j, k in enumerate(chunk):
+            ctrl, dist, _, _ = runs.checked[k]
+            name = names[id(ctrl)] if ctrl is not None else "none"
+            if status[k] == NONFINITE_CONTROL:
+                raise FloatingPointError(f"scenario {k}: {name} (compiled law) returned a "
+                                         f"non-finite control at t = {t[step[k]]:g} s")
+            if status[k] == DIVERGED:
+                exc = divergence(plants[j], last[k][None], t[step[k]:step[k] + 1])
                 if on_divergence == "raise":
                     raise SimulationDiverged(f"scenario {k}: {exc}") from None
                 diverged[k], messages[k] = True, str(exc)
-                for s in signals:
-                    out[s][k] = np.nan
-                metadata[k] = {"path": "diverged", "controller": ctrl.describe() if ctrl
-                               else "none", "seeds": list(dist.seeds) if dist else []}
+                if "dPL" in out:
+                    out["dPL"][k] = np.nan
+                metadata[k] = _diverged_metadata(ctrl, dist)
                 continue
-            values, metadata[k] = trace_or_parts
-            for s in signals:
-                out[s][k] = values[s]
-    return BatchTrace(t, out, diverged, messages, metadata)
-
-
-def _one(system, controller, disturbance, t, dt, grc, limits, path, plants):
-    """One scenario: its signals by name and its metadata."""
-    plant = plants.get(id(system))
-    if plant is None:
-        plant = LinearPlant(system, dt, generation_rate_limit=grc, control_limits=limits)
-        plants.clear()                      # keep only the last plant (shared systems reuse it)
-        plants[id(system)] = plant
-    law = compiled_law(plant, controller, path)
-    if law is None:
-        trace = simulate(None, controller, disturbance, t_end=t[-1], plant=plant, path="generic")
-        return {s: trace.signal(s) for s in SIGNALS}, trace.metadata
-    disturbance, ratio = check_loop(plant, controller, disturbance, "simulate_batch",
-                                    names=("controllers", "disturbances"))
-    if controller is not None:
-        controller.reset()
-    load = disturbance.sample(t)
-    check_load(load, t, disturbance, plant.n_areas)
-    start = time.perf_counter()
-    name = controller.describe() if controller is not None else "none"
-    sig, u = run_compiled(plant, law, load, ratio, controller is not None, t, name)
-    values = dict(zip(("dPg", "dPm", "df", "dPtie", "ace"), sig), u=u, dPL=load)
-    meta = {"system": system.name, "plant": plant.describe(),
-            "disturbance": disturbance.describe(), "controller": name,
-            "seeds": list(disturbance.seeds) + list(controller.seeds),
-            "dt": dt, "t_end": float(t[-1]), "wall_time": time.perf_counter() - start,
-            "controller_compute_time": float("nan") if controller is not None else 0.0,
-            "path": "compiled"}
-    return values, meta
+            metadata[k] = run_metadata(runs.system(k).name, plants[j], dist, ctrl, name, t,
+                                       share, "compiled-batch")
+    return diverged, messages, metadata
 
 
 # spread < 1 keeps every perturbed parameter positive.

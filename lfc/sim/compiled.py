@@ -301,7 +301,8 @@ CONTROL_ROW = 5
 
 @numba.njit(cache=True, nogil=True, parallel=True)
 def batch_loop(Ad, Bc, Bl, bias, load, ratio, pi_law, Kp, Ki, Ts, Kx, Kz, velocity, low, high,
-               grc_step, bound, rows, dest, status, step, last):  # pragma: no cover - compiled
+               grc_step, bound, rows, n_blocks, dest, status, step,
+               last):  # pragma: no cover - compiled
     """Run :func:`fused_loop` for S scenarios in one call, in parallel over the scenarios.
 
     Scenario s is exactly ``fused_loop`` on its own slices (``Ad[s]``, ``Kp[s]``, ...), so
@@ -325,6 +326,10 @@ def batch_loop(Ad, Bc, Bl, bias, load, ratio, pi_law, Kp, Ki, Ts, Kx, Kz, veloci
     rows : ndarray of int (R,)
         Signals to keep: 0-4 the rows of ``fused_loop``'s ``out``, :data:`CONTROL_ROW` the
         applied ΔPc.
+    n_blocks : int >= 1
+        Scenario blocks run in parallel, one scratch trace each: ``numba.get_num_threads()``
+        (passed in: reading it inside the kernel would stop numba caching it). Block b runs
+        scenarios b, b + n_blocks, ...; the results do not depend on it.
     dest : ndarray (R, S, n_steps, m), out
         The kept signals; every row of a scenario that did not complete is NaN.
     status, step : ndarray of int (S,), out
@@ -334,7 +339,7 @@ def batch_loop(Ad, Bc, Bl, bias, load, ratio, pi_law, Kp, Ki, Ts, Kx, Kz, veloci
         message.
     """
     n_scen, n_steps, m = Ad.shape[0], load.shape[1], Bc.shape[2]
-    n_blocks = min(n_scen, numba.get_num_threads())
+    n_blocks = max(1, min(n_scen, n_blocks))
     for b in numba.prange(n_blocks):
         out = np.empty((5, n_steps, m))
         U = np.empty((n_steps, m))

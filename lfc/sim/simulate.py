@@ -8,7 +8,7 @@ will do, so this module does not depend on :mod:`lfc.control`.
 Two paths compute the same trace. The *generic* path is the reference: a Python loop that
 calls ``controller.step`` at every controller sample and works for any plant and controller.
 The *compiled* path fuses a :class:`~lfc.sim.LinearPlant` and a controller whose law is
-linear (a :class:`~lfc.sim.compiled.LinearControlLaw` that returns a law, e.g. the PI and the
+linear (a :class:`~lfc.sim.compiled.LinearController` that returns a law, e.g. the PI and the
 unconstrained MPC and Laguerre MPC) into one numba-compiled recurrence
 (:mod:`lfc.sim.compiled`); the two agree to rounding. ``Trace.metadata["path"]`` records
 which one ran.
@@ -100,6 +100,39 @@ def check_loop(plant, controller, disturbance, owner: str, names=("controller", 
     return disturbance, ratio
 
 
+def sample_load(disturbance, t: np.ndarray, n_areas: int) -> np.ndarray:
+    """ΔPL of ``disturbance`` at the times ``t``, checked by :func:`check_load`."""
+    load = disturbance.sample(t)
+    check_load(load, t, disturbance, n_areas)
+    return load
+
+
+def run_metadata(system_name, plant, disturbance, controller, controller_name: str,
+                 t: np.ndarray, wall: float, path: str) -> dict:
+    """``Trace.metadata`` of one run, the same for :func:`simulate` and ``simulate_batch``.
+
+    ``controller_compute_time`` is the controller's time on the generic path, NaN on a
+    compiled path (not separable from the fused loop) and 0 without a controller.
+    """
+    compute_time = 0.0
+    if controller is not None:
+        compute_time = (float(np.sum(controller.compute_times_)) if path == "generic"
+                        else float("nan"))
+    return {
+        "system": system_name,
+        "plant": plant.describe(),
+        "disturbance": disturbance.describe(),
+        "controller": controller_name,
+        "seeds": list(disturbance.seeds) + (list(controller.seeds) if controller is not None
+                                            else []),
+        "dt": plant.dt,
+        "t_end": float(t[-1]),
+        "wall_time": wall,
+        "controller_compute_time": compute_time,
+        "path": path,
+    }
+
+
 def check_load(load: np.ndarray, t: np.ndarray, disturbance, n_areas: int) -> None:
     """Raise a one-line ValueError naming the disturbance if ΔPL is misshapen or non-finite."""
     if load.shape != (len(t), n_areas):
@@ -112,24 +145,33 @@ def check_load(load: np.ndarray, t: np.ndarray, disturbance, n_areas: int) -> No
                          f"load ΔPL = {load[k, i]} in area {i + 1} at t = {t[k]:.4g} s.")
 
 
-def _check_divergence(plant, block: np.ndarray, t: np.ndarray) -> None:
-    """Raise if any recorded signal in ``block`` (n, 4, n_areas) is non-finite or too large.
+def divergence(plant, block: np.ndarray, t: np.ndarray) -> SimulationDiverged | None:
+    """The :class:`SimulationDiverged` for the first recorded signal in ``block``
+    (n, 4, n_areas) that is non-finite or too large, or None if there is none.
 
     A signal beyond the divergence bound is a diverging closed loop; a NaN or inf that
     appears while the previous row was within the bound came from the plant itself.
     """
     bound = plant.divergence_bound
     bad = ~np.isfinite(block) | (np.abs(block) > bound)
-    if np.any(bad):
-        k, s, i = np.argwhere(bad)[0]
-        name, value = RECORD_SIGNALS[s], block[k, s, i]
-        if np.isfinite(value):
-            raise SimulationDiverged(
-                f"simulation diverged at t = {t[k]:.4g} s: {name} of area {i + 1} reached "
-                f"{value:.4g} ({SIGNALS[name][0]}; bound {bound:g})")
-        raise SimulationDiverged(
-            f"the plant ({plant.describe()}) returned a non-finite output at t = "
-            f"{t[k]:.4g} s: {name} of area {i + 1} is {value}")
+    if not np.any(bad):
+        return None
+    k, s, i = np.argwhere(bad)[0]
+    name, value = RECORD_SIGNALS[s], block[k, s, i]
+    if np.isfinite(value):
+        return SimulationDiverged(
+            f"simulation diverged at t = {t[k]:.4g} s: {name} of area {i + 1} reached "
+            f"{value:.4g} ({SIGNALS[name][0]}; bound {bound:g})")
+    return SimulationDiverged(
+        f"the plant ({plant.describe()}) returned a non-finite output at t = "
+        f"{t[k]:.4g} s: {name} of area {i + 1} is {value}")
+
+
+def _check_divergence(plant, block: np.ndarray, t: np.ndarray) -> None:
+    """Raise the :func:`divergence` of ``block``, if any."""
+    exc = divergence(plant, block, t)
+    if exc is not None:
+        raise exc
 
 
 def _check_measurement(plant, measurement, t: float) -> None:
@@ -143,16 +185,18 @@ def _check_measurement(plant, measurement, t: float) -> None:
                 f"in area {i + 1} at t = {t:.4g} s")
 
 
-def compiled_law(plant, controller, path: str = "auto") -> CompiledLaw | None:
+def compiled_law(plant, controller, path: str = "auto",
+                 owner: str = "simulate") -> CompiledLaw | None:
     """The :class:`CompiledLaw` the compiled path runs, or None for the generic loop.
 
     The compiled path needs the exact :class:`LinearPlant` (not a subclass or another
     :class:`Plant`) and a :class:`LinearController` whose current configuration is LTI
     (for example an MPC without constraints). ``path="generic"`` always returns None;
-    ``path="compiled"`` raises when the compiled path cannot run.
+    ``path="compiled"`` raises when the compiled path cannot run. Errors name ``owner``'s
+    ``path`` parameter.
     """
     if path not in PATHS:
-        raise ValueError(f"The 'path' parameter of simulate must be one of {PATHS}. "
+        raise ValueError(f"The 'path' parameter of {owner} must be one of {PATHS}. "
                          f"Got {path!r} instead.")
     if path == "generic":
         return None
@@ -168,7 +212,7 @@ def compiled_law(plant, controller, path: str = "auto") -> CompiledLaw | None:
         if law is None:
             why = f"{controller.describe()} has no compiled law in this configuration"
     if law is None and path == "compiled":
-        raise ValueError(f"The 'path' parameter of simulate is 'compiled' but {why}; "
+        raise ValueError(f"The 'path' parameter of {owner} is 'compiled' but {why}; "
                          f"use path='auto' or 'generic'.")
     return law
 
@@ -275,7 +319,10 @@ def simulate(system, controller=None,
 
 
 def _simulate(system, controller, disturbance, t_end, dt, plant, generation_rate_limit,
-              control_limits, metadata, path) -> Trace:
+              control_limits, metadata, path, owner="simulate",
+              names=("controller", "disturbance")) -> Trace:
+    """:func:`simulate`; ``simulate_batch`` runs its non-batched scenarios through it, with
+    its own name and parameter names in the errors."""
     if plant is None:
         plant = LinearPlant(system, 0.01 if dt is None else dt,
                             generation_rate_limit=generation_rate_limit,
@@ -284,19 +331,18 @@ def _simulate(system, controller, disturbance, t_end, dt, plant, generation_rate
         given = [name for name, value in (("dt", dt), ("generation_rate_limit",
                  generation_rate_limit), ("control_limits", control_limits)) if value is not None]
         if given:
-            raise ValueError(f"The '{given[0]}' parameter of simulate belongs to the plant; "
+            raise ValueError(f"The '{given[0]}' parameter of {owner} belongs to the plant; "
                              f"with plant=... set it on the plant instead.")
     dt = plant.dt
-    t_end = check_positive(t_end, "t_end", "simulate")
+    t_end = check_positive(t_end, "t_end", owner)
     n_areas = plant.n_areas
-    disturbance, ratio = check_loop(plant, controller, disturbance, "simulate")
-    n_steps = check_trace_size(t_end, dt, n_areas, "simulate")
-    law = compiled_law(plant, controller, path)
+    disturbance, ratio = check_loop(plant, controller, disturbance, owner, names)
+    n_steps = check_trace_size(t_end, dt, n_areas, owner)
+    law = compiled_law(plant, controller, path, owner)
     if controller is not None:
         controller.reset()
     t = np.arange(n_steps) * dt
-    load = disturbance.sample(t)
-    check_load(load, t, disturbance, n_areas)
+    load = sample_load(disturbance, t, n_areas)
     name = controller.describe() if controller is not None else "none"
     start = time.perf_counter()
     if law is not None:
@@ -307,21 +353,8 @@ def _simulate(system, controller, disturbance, t_end, dt, plant, generation_rate
         dpg, dpm, df, dptie = (record[:, s, :] for s in range(4))
         ace = plant.area_control_error(df, dptie)
     wall = time.perf_counter() - start
-    compute_time = 0.0
-    if controller is not None:
-        compute_time = float(np.sum(controller.compute_times_)) if law is None else float("nan")
-    meta = {
-        "system": system.name if system is not None else None,
-        "plant": plant.describe(),
-        "disturbance": disturbance.describe(),
-        "controller": name,
-        "seeds": list(disturbance.seeds) + (list(controller.seeds) if controller is not None else []),
-        "dt": dt,
-        "t_end": float(t[-1]),
-        "wall_time": wall,
-        "controller_compute_time": compute_time,
-        "path": "compiled" if law is not None else "generic",
-    }
+    meta = run_metadata(system.name if system is not None else None, plant, disturbance,
+                        controller, name, t, wall, "compiled" if law is not None else "generic")
     meta.update(metadata or {})
     extras = controller.extras() if controller is not None else {}
     return Trace(t, df, dpg, dpm, dptie, ace, u_applied, load, extras=extras, metadata=meta)
