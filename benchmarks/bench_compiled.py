@@ -12,7 +12,10 @@ The 300 s Table 3.6 sequence at dt = 0.01 s (30,000 plant steps), the controller
   is lifted to the controller's sample time, so it makes 10 times fewer steps than the
   simulation (which also records the state between samples);
 - for the constrained MPC, the generic loop with the compiled and with the Python Hildreth
-  iteration (``qp_compiled = False``).
+  iteration (``qp_compiled = False``);
+- for the batch of N_BATCH perturbed plants (``simulate_batch``, one batched compiled
+  call): the per-scenario loop it replaced (one ``lfc.simulate`` per plant, measured on
+  N_LOOP plants and extrapolated), the thesis's PI time x N and the generic loop x N.
 
 Also printed: the numba compile cost (a fresh process with an empty cache) against the
 cached start. Run: ``.venv/bin/python benchmarks/bench_compiled.py``. Not a timed test.
@@ -38,6 +41,8 @@ from lfc.study.build import build_controller
 from bench_ch3 import REPEATS, ROOT, THESIS_CPU, sequence_case  # same baselines as bench_ch3
 
 N_BATCH = 1000
+#: Scenarios of the per-scenario loop, the batch's baseline (extrapolated to N_BATCH).
+N_LOOP = 50
 
 
 @numba.njit(cache=True)
@@ -90,27 +95,37 @@ def closed_loop_peer(system, ctrl, trace):
     return A_cl, B_cl, Ts, trace.t[::stride], np.ascontiguousarray(trace.dPL[::stride])
 
 
-def compile_cost():
-    """Seconds to import lfc and run a short PI simulation: empty cache, then cached."""
+def compile_cost(timeout: float = 600.0):
+    """Seconds to import lfc and run short PI, constrained MPC and batch simulations: with
+    an empty numba cache, then cached; or the reason it could not be measured (a string)."""
     code = ("import time; s = time.perf_counter(); import lfc; "
             "from lfc.control import PI, Constraints, LaguerreMPC; "
             "sy = lfc.load_system(%r); lfc.simulate(sy, PI(sy), None, 1.0); "
             "c = LaguerreMPC(sy, prediction_horizon=20, sample_time=0.1, "
             "constraints=Constraints(du_max=1e-3, du_min=-1e-3)); "
             "lfc.simulate(sy, c, lfc.disturbance.step([0.1] * 3), 1.0); "
+            "lfc.simulate_batch([sy, sy], PI(sy), None, 1.0); "
             "print(time.perf_counter() - s)" % str(ROOT / "data" / "systems" / "three_area.toml"))
     env = dict(os.environ, PYTHONPATH=str(ROOT) + os.pathsep + os.environ.get("PYTHONPATH", ""))
     out = {}
     with tempfile.TemporaryDirectory() as cache:
-        for label, extra in (("empty numba cache", {"NUMBA_CACHE_DIR": cache}),
-                             ("cached", {"NUMBA_CACHE_DIR": cache})):
-            res = subprocess.run([sys.executable, "-c", code], env={**env, **extra},
-                                 capture_output=True, text=True, check=True)
-            out[label] = float(res.stdout.strip())
+        for label in ("empty numba cache", "cached"):
+            try:
+                res = subprocess.run([sys.executable, "-c", code],
+                                     env={**env, "NUMBA_CACHE_DIR": cache},
+                                     capture_output=True, text=True, timeout=timeout)
+            except subprocess.TimeoutExpired:
+                return f"the {label} run took more than {timeout:g} s"
+            lines = res.stdout.strip().splitlines()
+            if res.returncode != 0 or not lines:
+                tail = (res.stderr.strip().splitlines() or ["no output"])[-1]
+                return f"the {label} run failed (exit {res.returncode}): {tail}"
+            out[label] = float(lines[-1])
     return out
 
 
 def main():
+    sys.stdout.reconfigure(line_buffering=True)     # each line as it is measured, also in a pipe
     system, exp, dt, t_end, dist = sequence_case()
     print(f"300 s Table 3.6 sequence, dt = {dt:g} s ({int(t_end / dt):,} steps), best of "
           f"{REPEATS}; numba {numba.__version__}")
@@ -160,26 +175,45 @@ def main():
     row("lfc.simulate (compiled)", ours, {"thesis": THESIS_CPU["MPC"], "generic": generic,
                                           "generic, Python QP": python})
 
-    print(f"\nBatch: {N_BATCH} perturbed plants (±20 %), PI, 300 s sequence, df and ace kept")
+    print(f"\nBatch: {N_BATCH} perturbed plants (±20 %), PI, 300 s sequence, df and ace kept; "
+          f"{numba.get_num_threads()} numba threads ({numba.threading_layer()} layer)")
     pi = build_controller(system, exp, "pi")
     plants = lfc.perturbed_systems(system, N_BATCH, 0.2, seed=0)
-    start = time.perf_counter()
-    batch = lfc.simulate_batch(plants, pi, dist, t_end, dt, signals=("df", "ace"),
-                               on_divergence="record")
-    wall = time.perf_counter() - start
+    lfc.simulate_batch(plants[:2], pi, dist, t_end, dt, signals=("df", "ace"))   # warm the cache
+    wall, batch = best(lambda: lfc.simulate_batch(plants, pi, dist, t_end, dt,
+                                                  signals=("df", "ace"),
+                                                  on_divergence="record"), repeat=2)
+    # The per-scenario loop simulate_batch ran before: one lfc.simulate per plant (each on
+    # the compiled path) and a copy of the kept signals; on N_LOOP plants, extrapolated.
+    def per_scenario():
+        kept = {s: np.empty((N_LOOP, len(batch.t), system.n_areas)) for s in ("df", "ace")}
+        for k in range(N_LOOP):
+            trace = lfc.simulate(plants[k], pi, dist, t_end, dt)
+            for s in kept:
+                kept[s][k] = trace.signal(s)
+        return kept
+    loop, kept = best(per_scenario, repeat=2)
+    loop *= N_BATCH / N_LOOP
     single, _ = best(lambda: lfc.simulate(plants[0], pi, dist, t_end, dt, path="generic"),
                      repeat=1)
-    print(f"  {N_BATCH} scenarios in {wall:.2f} s ({1e3 * wall / N_BATCH:.2f} ms each, "
-          f"{batch.diverged.sum()} diverged); generic loop {single:.2f} s each, "
+    err = max(np.abs(kept[s] - batch.signal(s)[:N_LOOP]).max() for s in kept)
+    print(f"  path {batch.metadata[0]['path']}; {N_BATCH} scenarios in {wall:.2f} s "
+          f"({1e3 * wall / N_BATCH:.2f} ms each, {batch.diverged.sum()} diverged); "
+          f"|batch - simulate| {err:.1e} on the first {N_LOOP}")
+    print(f"  per-scenario loop {1e3 * loop / N_BATCH:.2f} ms each ({N_LOOP} measured, "
+          f"{loop:.1f} s for all); generic loop {single:.2f} s each, "
           f"{N_BATCH * single:.0f} s for all (extrapolated)")
-    row("simulate_batch", wall, {"thesis x N": N_BATCH * THESIS_CPU["PI"],
+    row("simulate_batch", wall, {"per-scenario loop": loop, "thesis x N": N_BATCH * THESIS_CPU["PI"],
                                  "generic x N": N_BATCH * single})
 
-    print("\nnumba compile cost (fresh process: import lfc, a 1 s PI and a 1 s constrained "
-          "Laguerre MPC run)")
+    print("\nnumba compile cost (fresh process: import lfc, a 1 s PI, a 1 s constrained "
+          "Laguerre MPC run and a 2-scenario batch)")
     cost = compile_cost()
-    print("  " + ", ".join(f"{k} {v:.2f} s" for k, v in cost.items())
-          + f"; compile {cost['empty numba cache'] - cost['cached']:.2f} s")
+    if isinstance(cost, str):
+        print(f"  not measured: {cost}")
+    else:
+        print("  " + ", ".join(f"{k} {v:.2f} s" for k, v in cost.items())
+              + f"; compile {cost['empty numba cache'] - cost['cached']:.2f} s")
     print("\ntargets: PI and unconstrained Laguerre <= 15 ms, constrained <= 60 ms, "
           f"{N_BATCH} batched PI <= 5 s")
 

@@ -188,17 +188,39 @@ def test_bad_batches_are_refused(system):
 # --- Monte Carlo robustness on top of the batch -------------------------------------------------
 
 
+def _pi_closed_loop_radius(system, pi):
+    """Spectral radius of the PI loop built with python-control, independently of
+    lfc.analysis: the plant (3.12) sampled by ``control.sample_system`` (ZOH), the PI
+    ξ(k+1) = ξ(k) + Ts ACE, ΔPc = Kp ACE + Ki ξ on ACE_i = ΔPtie_i + β_i Δf_i (3.11), closed
+    by ``control.feedback`` with positive sign. The tie-line invariant (an eigenvalue at 1
+    whatever the controller) is dropped."""
+    import control
+    A, Bc, _, _ = system.matrices()
+    n, Ts = system.n_areas, pi.sample_time
+    plant = control.sample_system(control.ss(A, Bc, np.eye(4 * n), 0), Ts, method="zoh")
+    C_ace = np.zeros((n, 4 * n))
+    for i in range(n):
+        C_ace[i, 4 * i + 3], C_ace[i, 4 * i + 2] = 1.0, system.bias[i]
+    law = control.ss(np.eye(n), Ts * C_ace, np.diag(pi.integral_gain),
+                     np.diag(pi.proportional_gain) @ C_ace, Ts)
+    poles = control.feedback(plant, law, sign=1).poles()
+    assert len(poles) == 5 * n
+    nearest = int(np.argmin(np.abs(poles - 1.0)))
+    assert abs(poles[nearest] - 1.0) < 1e-8
+    return float(np.max(np.abs(np.delete(poles, nearest))))
+
+
 def test_monte_carlo_against_single_runs_and_the_closed_loop_spectrum(system):
-    from lfc.analysis.closed_loop import closed_loop_radius
     from lfc.analysis.robustness import monte_carlo, summary_table
     plants = perturbed_systems(system, 6, 0.3, seed=5)
     load = lfc.disturbance.step([0.1] * 3)
     pi = PI(system)
     res = monte_carlo(plants, pi, load, t_end=10.0)
     assert res.path == "compiled" and res.n_plants == 6
-    radius = np.array([closed_loop_radius(p, pi) for p in plants])
-    np.testing.assert_array_equal(res.radius, radius)
+    radius = np.array([_pi_closed_loop_radius(p, pi) for p in plants])
+    np.testing.assert_allclose(res.radius, radius, rtol=0, atol=1e-9)
     np.testing.assert_array_equal(res.unstable, radius > 1 + 1e-9)
+    assert 0 < res.unstable.sum() < 6          # ±30 %: some plants are lost, not all
     for k, p in enumerate(plants):
         if res.unstable[k]:
             assert np.isnan(res.nadir[k])
