@@ -203,7 +203,8 @@ def main():
     print(f"  per-scenario loop {1e3 * loop / N_BATCH:.2f} ms each ({N_LOOP} measured, "
           f"{loop:.1f} s for all); generic loop {single:.2f} s each, "
           f"{N_BATCH * single:.0f} s for all (extrapolated)")
-    row("simulate_batch", wall, {"per-scenario loop": loop, "thesis x N": N_BATCH * THESIS_CPU["PI"],
+    row("simulate_batch", wall, {"per-scenario loop": loop,
+                                 "thesis x N": N_BATCH * THESIS_CPU["PI"],
                                  "generic x N": N_BATCH * single})
 
     print("\nnumba compile cost (fresh process: import lfc, a 1 s PI, a 1 s constrained "

@@ -3,6 +3,8 @@ perturbed plants from one seed, divergence recorded per scenario."""
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 import lfc
 from lfc.analysis import metrics
@@ -163,14 +165,20 @@ def test_perturbed_plants_are_seeded_and_within_the_spread(system):
         perturbed_systems(system, 2, 1.5, seed=0)
 
 
-def test_divergence_is_raised_or_recorded_per_scenario(system):
+@pytest.mark.parametrize("path", ["auto", "generic"])
+def test_divergence_is_raised_or_recorded_per_scenario(system, path):
     gains = [PI(system), PI(system, proportional_gain=1e8), PI(system)]
     load = lfc.disturbance.step([0.1] * 3)
     with pytest.raises(SimulationDiverged, match="scenario 1: simulation diverged at t = 0.03 s"):
-        simulate_batch(system, gains, load, t_end=2.0)
-    batch = simulate_batch(system, gains, load, t_end=2.0, on_divergence="record")
+        simulate_batch(system, gains, load, t_end=2.0, path=path)
+    batch = simulate_batch(system, gains, load, t_end=2.0, on_divergence="record", path=path)
     np.testing.assert_array_equal(batch.diverged, [False, True, False])
-    assert "diverged at t = 0.03 s" in batch.messages[1]
+    ok = {"auto": "compiled-batch", "generic": "generic"}[path]
+    assert [m["path"] for m in batch.metadata] == [ok, "diverged", ok]
+    single = pytest.raises(SimulationDiverged, lfc.simulate, system, gains[1], load, t_end=2.0)
+    assert batch.messages[1] == str(single.value)           # the single run's own message
+    for s in SIGNALS:
+        assert np.isnan(batch.signal(s)[1]).all() and np.isfinite(batch.signal(s)[[0, 2]]).all()
     nadir = batch.apply(metrics.peak_deviation, "df")
     assert np.isnan(nadir[1]).all() and np.isfinite(nadir[[0, 2]]).all()
 
@@ -183,6 +191,12 @@ def test_bad_batches_are_refused(system):
         simulate_batch([system] * 1000, PI(system), None, t_end=1e6)
     with pytest.raises(ValueError, match="'signals' parameter of simulate_batch"):
         simulate_batch(system, PI(system), None, t_end=1.0, signals=("nadir",))
+    with pytest.raises(ValueError, match="'path' parameter of simulate_batch must be one of"):
+        simulate_batch(system, PI(system), None, t_end=1.0, path="fast")
+    with pytest.raises(ValueError, match="'path' parameter of simulate_batch is 'compiled' but "
+                                         "DoubledPI|'path' parameter of simulate_batch is "
+                                         "'compiled' but .* has no compiled law"):
+        simulate_batch([system] * 2, DoubledPI(system), None, t_end=1.0, path="compiled")
 
 
 # --- Monte Carlo robustness on top of the batch -------------------------------------------------
@@ -251,3 +265,30 @@ def test_monte_carlo_of_a_controller_without_compiled_law_runs_the_generic_loop(
     res = monte_carlo(perturbed_systems(system, 2, 0.2, seed=1), cons,
                       lfc.disturbance.step([0.1] * 3), t_end=3.0)
     assert res.path == "compiled" and np.isnan(res.radius).all()
+
+
+@settings(max_examples=12, deadline=None)
+@given(seed=st.integers(0, 2 ** 16), n=st.integers(1, 5), chunk=st.integers(1, 4),
+       kept=st.lists(st.sampled_from(SIGNALS), min_size=1, max_size=4, unique=True),
+       per_scenario_loads=st.booleans(), grc=st.sampled_from([None, 0.3]))
+def test_any_batch_equals_its_single_runs(system, seed, n, chunk, kept, per_scenario_loads,
+                                          grc):
+    # Whatever the plants, the chunking, the kept signals and the sharing of the load, the
+    # batched path gives each scenario's single run to the last bit.
+    from lfc.sim import batch as batch_module
+    plants = perturbed_systems(system, n, 0.25, seed=seed)
+    loads = _loads(n) if per_scenario_loads else _loads(1)[0]
+    pi = PI(system, proportional_gain=-0.05)
+    old, batch_module.BATCH_CHUNK = batch_module.BATCH_CHUNK, chunk
+    try:
+        batch = simulate_batch(plants, pi, loads, t_end=1.5, signals=kept,
+                               generation_rate_limit=grc, on_divergence="record")
+    finally:
+        batch_module.BATCH_CHUNK = old
+    assert list(batch.signals) == kept and not batch.diverged.any()
+    for k in range(n):
+        single = lfc.simulate(plants[k], pi, loads[k] if per_scenario_loads else loads,
+                              t_end=1.5, generation_rate_limit=grc)
+        assert batch.metadata[k]["path"] == "compiled-batch"
+        for s in kept:
+            np.testing.assert_array_equal(batch.signal(s)[k], single.signal(s), err_msg=s)

@@ -163,3 +163,33 @@ def test_linear_law_is_validated():
         LinearLaw("incremental", output_gain=np.zeros((2, 2)), state_gain=np.zeros((2, 2)))
     with pytest.raises(ValueError, match="NaN or inf"):
         LinearLaw("pi", integral_gain=np.array([np.nan, 1.0]))
+
+
+def test_batch_loop_flags_each_scenario_on_its_own(system):
+    # Three scenarios of the PI (scenario 1 with a NaN gain, which LinearLaw refuses, so the
+    # kernel is called directly; scenario 2 with a gain that diverges): each gets its own
+    # status and step, the completed one equals fused_loop, the others are NaN.
+    from lfc.sim.compiled import DIVERGED, NONFINITE_CONTROL, batch_loop, fused_loop
+    Ad, Bc, Bl = LinearPlant(system, 0.01).discrete_matrices()
+    n, S, n_steps = 3, 3, 200
+    load = np.full((1, n_steps, n), 0.1)
+    Kp = np.array([[0.0] * 3, [np.nan, 0.0, 0.0], [1e8] * 3])
+    Ki = np.tile(PI(system).integral_gain, (S, 1))
+    stack = lambda a: np.ascontiguousarray(np.broadcast_to(a, (S,) + a.shape))   # noqa: E731
+    rows = np.array([2, 5, 0])                          # Δf, ΔPc, ΔPg
+    dest = np.zeros((3, S, n_steps, n))
+    status, step, last = np.zeros(S, np.int64), np.zeros(S, np.int64), np.zeros((S, 4, n))
+    args = (stack(Ad), stack(Bc), stack(Bl), stack(system.bias), load, 1, True, Kp, Ki,
+            np.full(S, 0.01), np.zeros((S, n, 4 * n)), np.zeros((S, n, n)), True,
+            np.full((S, n), -np.inf), np.full((S, n), np.inf), -1.0, 1e6, rows)
+    batch_loop(*args, 2, dest, status, step, last)
+    np.testing.assert_array_equal(status, [0, NONFINITE_CONTROL, DIVERGED])
+    assert step[0] == n_steps - 1 and step[1] == 0 and 0 < step[2] < 10
+    assert not np.all(np.abs(last[2]) <= 1e6)                   # the diverged state
+    out, U = np.empty((5, n_steps, n)), np.empty((n_steps, n))
+    fused_loop(Ad, Bc, Bl, system.bias, load[0], 1, True, Kp[0], Ki[0], 0.01,
+               np.zeros((n, 4 * n)), np.zeros((n, n)), True, np.full(n, -np.inf),
+               np.full(n, np.inf), -1.0, 1e6, out, U)
+    for r, src in enumerate((out[2], U, out[0])):
+        np.testing.assert_array_equal(dest[r, 0], src)
+    assert np.isnan(dest[:, 1:]).all()

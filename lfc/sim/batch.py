@@ -2,10 +2,11 @@
 
 :func:`simulate_batch` runs ``n_scenarios`` closed loops of the same length and returns a
 :class:`BatchTrace` whose signals are ``(n_scenarios, n_steps, n_areas)`` arrays. Each
-scenario is the run :func:`~lfc.sim.simulate` makes with the same inputs (tested to
-1e-12): the compiled path (:mod:`lfc.sim.compiled`) when the controller is linear, the
-generic loop otherwise. :func:`perturbed_systems` draws the perturbed plants of a Monte
-Carlo robustness study from one seed.
+scenario is the run :func:`~lfc.sim.simulate` makes with the same inputs (tested to the
+last bit on the compiled paths, to 1e-12 against the generic loop): one batched compiled
+call for all scenarios (:func:`~lfc.sim.compiled.batch_loop`) when their laws are linear
+and alike, each scenario on ``simulate``'s own path otherwise. :func:`perturbed_systems`
+draws the perturbed plants of a Monte Carlo robustness study from one seed.
 """
 
 from __future__ import annotations
@@ -23,8 +24,9 @@ from ..model.system import PowerSystem
 from .compiled import CONTROL_ROW, DIVERGED, NONFINITE_CONTROL, LinearLaw, batch_loop
 from .plant import LinearPlant, SimulationDiverged
 from .signals import SIGNALS
-from .simulate import (_simulate, check_loop, check_trace_size, compiled_law, divergence,
-                       one_blas_thread, run_metadata, sample_load)
+from .simulate import (_simulate, check_loop, check_trace_size, compiled_bounds, compiled_law,
+                       divergence, nonfinite_control, one_blas_thread, run_metadata,
+                       sample_load)
 from .trace import Trace
 
 __all__ = ["BatchTrace", "simulate_batch", "perturbed_systems", "PERTURBED_FIELDS"]
@@ -43,8 +45,8 @@ class BatchTrace:
     t : ndarray (n_steps,)
         Time [s].
     signals : dict of str to ndarray (n_scenarios, n_steps, n_areas)
-        The recorded signals (a subset of :data:`~lfc.sim.signals.SIGNALS`). Rows of a
-        diverged scenario after its divergence are NaN (see ``diverged``).
+        The recorded signals (a subset of :data:`~lfc.sim.signals.SIGNALS`). Every row of
+        a diverged scenario is NaN (see ``diverged``).
     diverged : ndarray of bool (n_scenarios,)
         True where the scenario raised :class:`SimulationDiverged` (only with
         ``on_divergence="record"``).
@@ -52,6 +54,10 @@ class BatchTrace:
         Per scenario: the divergence message, or "".
     metadata : list of dict
         Per scenario, as ``Trace.metadata`` (``path``, ``controller``, ``seeds``, ...).
+        ``path`` is "compiled-batch" when one batched compiled call ran all scenarios
+        (:func:`~lfc.sim.compiled.batch_loop`; ``wall_time`` is then the scenario's share
+        of it), "compiled" or "generic" when each ran on :func:`~lfc.sim.simulate`'s own
+        path, and "diverged" for a diverged scenario.
     """
 
     t: np.ndarray
@@ -251,7 +257,8 @@ def _run_each(runs, plant0, plant_of, t_end, out, on_divergence):
         plant = plant0 if runs.shared_system or k == 0 else plant_of(runs.system(k))
         try:
             trace = _simulate(runs.system(k), ctrl, dist, t_end, None, plant, None, None, None,
-                              runs.path, owner="simulate_batch", names=("controllers", "disturbances"))
+                              runs.path, owner="simulate_batch",
+                              names=("controllers", "disturbances"))
         except SimulationDiverged as exc:
             if on_divergence == "raise":
                 raise SimulationDiverged(f"scenario {k}: {exc}") from None
@@ -282,11 +289,7 @@ def _run_batched(runs, plant0, plant_of, t, rows, traces, out, on_divergence):
     for ctrl in runs.distinct_controllers.values():
         ctrl.reset()                    # the compiled path does not call it: reset once
     shared_load = sample_load(dist0, t, n_areas)[None] if runs.shared_load else None
-    low, high = np.full(n_areas, -np.inf), np.full(n_areas, np.inf)
-    if plant0.control_limits is not None and has_controller:
-        low[:], high[:] = plant0.control_limits
-    grc = -1.0 if plant0.generation_rate_limit is None else \
-        plant0.generation_rate_limit * plant0.dt
+    low, high, grc_step, bound = compiled_bounds(plant0, has_controller)   # shared by all
     status = np.empty(n_scen, dtype=np.int64)
     step = np.empty(n_scen, dtype=np.int64)
     last = np.empty((n_scen, 4, n_areas))
@@ -309,8 +312,8 @@ def _run_batched(runs, plant0, plant_of, t, rows, traces, out, on_divergence):
                    np.array([w.sample_time for w in laws]),
                    np.stack([w.state_gain for w in laws]),
                    np.stack([w.output_gain for w in laws]), law0.velocity,
-                   np.tile(low, (len(chunk), 1)), np.tile(high, (len(chunk), 1)), float(grc),
-                   float(plant0.divergence_bound), rows, numba.get_num_threads(),
+                   np.tile(low, (len(chunk), 1)), np.tile(high, (len(chunk), 1)), grc_step,
+                   bound, rows, numba.get_num_threads(),
                    traces[:, c0:chunk.stop],
                    status[c0:chunk.stop], step[c0:chunk.stop], last[c0:chunk.stop])
         share = (time.perf_counter() - start) / len(chunk)
@@ -320,8 +323,7 @@ def _run_batched(runs, plant0, plant_of, t, rows, traces, out, on_divergence):
             ctrl, dist, _, _ = runs.checked[k]
             name = names[id(ctrl)] if ctrl is not None else "none"
             if status[k] == NONFINITE_CONTROL:
-                raise FloatingPointError(f"scenario {k}: {name} (compiled law) returned a "
-                                         f"non-finite control at t = {t[step[k]]:g} s")
+                raise nonfinite_control(f"scenario {k}: {name}", t[step[k]])
             if status[k] == DIVERGED:
                 exc = divergence(plants[j], last[k][None], t[step[k]:step[k] + 1])
                 if on_divergence == "raise":

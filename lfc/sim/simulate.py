@@ -217,6 +217,25 @@ def compiled_law(plant, controller, path: str = "auto",
     return law
 
 
+def compiled_bounds(plant: LinearPlant, has_controller: bool):
+    """The plant's nonlinearities as the compiled loops take them: (low, high) limits on
+    ΔPc (n_areas,) (±inf when absent or without a controller), the GRC step limit
+    ``generation_rate_limit · dt`` (−1: none) and the divergence bound."""
+    n = plant.n_areas
+    low, high = np.full(n, -np.inf), np.full(n, np.inf)
+    if plant.control_limits is not None and has_controller:
+        low[:], high[:] = plant.control_limits
+    limit = plant.generation_rate_limit
+    grc_step = -1.0 if limit is None else float(limit * plant.dt)
+    return low, high, grc_step, float(plant.divergence_bound)
+
+
+def nonfinite_control(controller_name: str, t: float) -> FloatingPointError:
+    """The error of a compiled law whose ΔPc at time ``t`` is not finite."""
+    return FloatingPointError(f"{controller_name} (compiled law) returned a non-finite "
+                              f"control at t = {t:g} s")
+
+
 def run_compiled(plant: LinearPlant, law: CompiledLaw, load: np.ndarray, ratio: int,
                  has_controller: bool, t: np.ndarray, controller_name: str = "the controller"):
     """Run :func:`~lfc.sim.compiled.fused_loop`; returns the signals ΔPg, ΔPm, Δf, ΔPtie,
@@ -231,20 +250,16 @@ def run_compiled(plant: LinearPlant, law: CompiledLaw, load: np.ndarray, ratio: 
     """
     Ad, Bc, Bl = plant.discrete_matrices()
     n, n_steps = plant.n_areas, len(t)
-    low, high = np.full(n, -np.inf), np.full(n, np.inf)
-    if plant.control_limits is not None and has_controller:
-        low[:], high[:] = plant.control_limits
-    grc = -1.0 if plant.generation_rate_limit is None else plant.generation_rate_limit * plant.dt
+    low, high, grc_step, bound = compiled_bounds(plant, has_controller)
     out = np.empty((5, n_steps, n))
     U = np.empty((n_steps, n))
     ratio = int(ratio) if has_controller else n_steps
-    status, k = law.run(Ad, Bc, Bl, plant.system.bias, load, ratio, low, high, float(grc),
-                        float(plant.divergence_bound), out, U)
+    status, k = law.run(Ad, Bc, Bl, plant.system.bias, load, ratio, low, high, grc_step, bound,
+                        out, U)
     if status == DIVERGED:
         _check_divergence(plant, out[None, :4, k], t[k:k + 1])
     elif status != 0:
-        raise FloatingPointError(f"{controller_name} (compiled law) returned a non-finite "
-                                 f"control at t = {t[k]:g} s")
+        raise nonfinite_control(controller_name, t[k])
     if has_controller:
         law.finish(len(range(0, n_steps, ratio)))
     return out, U
