@@ -102,7 +102,8 @@ class BatchTrace:
         out = np.full((self.n_scenarios, n_areas), np.nan)
         ok = ~self.diverged
         if np.any(ok):
-            cols = np.moveaxis(y[ok], 1, 0).reshape(len(self.t), -1)   # (n_steps, S·N)
+            y_ok = y if ok.all() else y[ok]          # no copy of the batch when none diverged
+            cols = np.moveaxis(y_ok, 1, 0).reshape(len(self.t), -1)   # (n_steps, S·N)
             out[ok] = np.asarray(metric(self.t, cols, **kwargs), dtype=float).reshape(-1, n_areas)
         return out
 
