@@ -17,6 +17,11 @@ The law is evaluated in the order the controller's own ``step``/``applied`` eval
 (not as the equivalent ``as_state_space`` realisation, whose cancellations round
 differently), so the traces equal those of :func:`~lfc.sim.simulate`'s generic loop to
 rounding (tested to 1e-12).
+
+:func:`batch_loop` runs :func:`fused_loop` for many scenarios (stacked plants, gains and
+loads) in one call, in parallel over the scenarios (``numba.prange``); each scenario is
+``fused_loop`` itself, so it equals the single run to the last bit whatever the number of
+threads. :func:`~lfc.sim.simulate_batch` uses it.
 """
 
 from __future__ import annotations
