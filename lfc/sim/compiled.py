@@ -168,17 +168,37 @@ def plant_step(Ad, Bc, Bl, bias, x, x_new, u, load, k, grc_step, bound,
     """
     n = Ad.shape[0]
     m = Bc.shape[1]
-    for i in range(n):
-        s = 0.0
+    # The four rows of an area at once: four independent sums in flight instead of one.
+    # Each row still sums in the order j = 0, 1, ..., so the rounding is that of
+    # s_i = Σ_j Ad[i, j] x[j], f_i = Σ_j Bl[i, j] ΔPL_j, g_i = Σ_j Bc[i, j] u_j,
+    # x_new[i] = s_i + (f_i + g_i).
+    for a in range(m):
+        i = 4 * a
+        s0 = s1 = s2 = s3 = 0.0
         for j in range(n):
-            s += Ad[i, j] * x[j]
-        f = 0.0
+            xj = x[j]
+            s0 += Ad[i, j] * xj
+            s1 += Ad[i + 1, j] * xj
+            s2 += Ad[i + 2, j] * xj
+            s3 += Ad[i + 3, j] * xj
+        f0 = f1 = f2 = f3 = 0.0
         for j in range(m):
-            f += Bl[i, j] * load[k, j]
-        g = 0.0
+            lj = load[k, j]
+            f0 += Bl[i, j] * lj
+            f1 += Bl[i + 1, j] * lj
+            f2 += Bl[i + 2, j] * lj
+            f3 += Bl[i + 3, j] * lj
+        g0 = g1 = g2 = g3 = 0.0
         for j in range(m):
-            g += Bc[i, j] * u[j]
-        x_new[i] = s + (f + g)
+            uj = u[j]
+            g0 += Bc[i, j] * uj
+            g1 += Bc[i + 1, j] * uj
+            g2 += Bc[i + 2, j] * uj
+            g3 += Bc[i + 3, j] * uj
+        x_new[i] = s0 + (f0 + g0)
+        x_new[i + 1] = s1 + (f1 + g1)
+        x_new[i + 2] = s2 + (f2 + g2)
+        x_new[i + 3] = s3 + (f3 + g3)
     if grc_step > 0.0:
         for i in range(1, n, 4):                                 # ΔPm of each area
             d = x_new[i] - x[i]
