@@ -75,9 +75,12 @@ import numpy as np
 
 from .._validation import check_positive
 from .._errors import PoorExcitation
-from ..model.system import area_control_error
+from ..model.discretise import zoh
+from ..model.system import area_control_error, frequency_output_matrix
+from ..sim.compiled import LinearController, LinearLaw
 from ..sim.trace import Series
 from .base import Controller, Measurement
+from .imc_compiled import IMCLaw, replay_state
 
 __all__ = ["IMC", "ModelUpdate", "nominal_internal_model", "swing_parameters", "net_power",
            "MODEL_INPUTS", "MEASUREMENTS"]
@@ -122,9 +125,8 @@ def nominal_internal_model(system, sample_time: float,
         raise ValueError(f"The 'model_input' parameter must be one of {MODEL_INPUTS}. "
                          f"Got {model_input!r} instead.")
     A, Bc, _, _ = system.matrices()
-    C = np.zeros((n, 4 * n))
-    C[np.arange(n), 4 * np.arange(n) + 2] = 1.0
-    return control.c2d(control.ss(A, Bc, C, np.zeros((n, n))), sample_time, method="zoh")
+    Ad, Bd = zoh(A, Bc, sample_time)
+    return control.ss(Ad, Bd, frequency_output_matrix(n), np.zeros((n, n)), sample_time)
 
 
 def net_power(dPm, dPtie):
@@ -156,8 +158,13 @@ def swing_parameters(model: control.StateSpace, physical_only: bool = True):
     return inertia_2h, damping
 
 
-class IMC(Controller):
+class IMC(Controller, LinearController):
     """Internal Model Control wrapper (4.29)-(4.31), optionally adaptive.
+
+    Between two re-identifications the IMC law is linear and time-invariant; when the inner
+    controller has a :class:`~lfc.sim.compiled.LinearLaw` (PI, unconstrained MPC or
+    Laguerre MPC), :func:`lfc.simulate` runs the loop compiled (:meth:`linear_law`,
+    :mod:`lfc.control.imc_compiled`) and returns to Python only to re-identify.
 
     Parameters
     ----------
@@ -350,22 +357,45 @@ class IMC(Controller):
             self._y_hist.append(m.df.copy())
             self._pending += 1
             if self._pending >= self._per_update and t + 1e-9 >= self.warmup:
-                self._reidentify(t)
-                # Only the recent past is used after the first fit (replay, fit window).
-                keep = max(self.replay_samples, self.fit_window) + 1 + lag
+                # with interval means the newest row's input is not complete yet and waits
+                n_rows = len(self._u_hist) - lag
+                self._reidentify(t, np.asarray(self._u_hist[:n_rows]),
+                                 np.asarray(self._y_hist[:n_rows]))
+                keep = self._history_kept()
                 if self._fitted and len(self._u_hist) > keep:
                     del self._u_hist[:-keep], self._y_hist[:-keep]
         self._u_prev = np.array(p, dtype=float)
         self._k += 1
         return u
 
-    def _reidentify(self, t: float) -> None:
-        # Rows pair y[k] with the u[k] applied after it, as the ARX regressor (4.37) expects;
-        # with interval means the newest row's input is not complete yet and waits.
-        lag = self._lag()
-        n_rows = len(self._u_hist) - lag
-        u = np.asarray(self._u_hist[:n_rows])
-        y = np.asarray(self._y_hist[:n_rows])
+    def _history_kept(self) -> int:
+        """Rows of identification data kept once the identifier is fitted: only the recent
+        past is used after the first fit (replay, fit window)."""
+        return max(self.replay_samples, self.fit_window) + 1 + self._lag_samples
+
+    def linear_law(self) -> IMCLaw | None:
+        """The compiled IMC loop (:class:`~lfc.control.imc_compiled.IMCLaw`) when the inner
+        controller's law is a :class:`~lfc.sim.compiled.LinearLaw`, else None.
+
+        Between re-identifications the law is the parallel model, the filter F and the inner
+        linear law on Δf_seen = ŷ + F d̂ (4.29)-(4.31); the compiled loop returns to Python
+        at each re-identification. None for a subclass that changes the law.
+        """
+        if type(self)._compute is not IMC._compute or type(self).applied is not IMC.applied:
+            return None
+        inner = self.controller
+        if not isinstance(inner, LinearController) \
+                or not isinstance(inner.linear_law(), LinearLaw):
+            return None
+        return IMCLaw(self)
+
+    def _reidentify(self, t: float, u: np.ndarray, y: np.ndarray) -> None:
+        """Re-identify at time ``t`` from the rows ``u`` (model inputs) and ``y`` (Δf) kept
+        since the start or the last trim; the last ``self._pending`` rows are new.
+
+        Rows pair y[k] with the u[k] applied after it, as the ARX regressor (4.37) expects.
+        """
+        lag = self._lag_samples
         regressors = np.hstack([u, np.ones((len(u), 1))]) if self.intercept else u
         ident = self.identifier
         start = time.perf_counter()
@@ -487,10 +517,9 @@ class IMC(Controller):
         # applied yet; with lag (interval means) every row's input has been applied.
         start = max(0, len(u) - 1 - self.replay_samples)
         x = np.linalg.pinv(model.C) @ y[start]
-        for k in range(start, len(u) - 1 + lag):
-            x = model.A @ x + model.B @ u[k]
+        A, B = (np.ascontiguousarray(M, dtype=float) for M in (model.A, model.B))
         self.model = model
-        self._x = x
+        self._x = replay_state(A, B, x, np.ascontiguousarray(u[start:len(u) - 1 + lag]))
 
     def _flat_params(self) -> np.ndarray:
         return np.concatenate([np.ravel(self.model.A), np.ravel(self.model.B)])

@@ -30,7 +30,7 @@ from .._validation import (Array, Interval, ParameterFileError, StrOptions, read
                            validate_file, validate_parameters)
 
 __all__ = ["Area", "PowerSystem", "load_system", "area_control_error", "STATE_NAMES",
-           "SystemFileError", "PARAMETER_RANGES"]
+           "SystemFileError", "PARAMETER_RANGES", "frequency_output_matrix"]
 
 #: Names of the four states of one area, in order.
 STATE_NAMES = ("dPg", "dPm", "df", "dPtie")
@@ -81,6 +81,31 @@ def area_control_error(dPtie, df, bias):
     ndarray (..., n_areas)
     """
     return np.asarray(dPtie) + np.asarray(bias) * np.asarray(df)      # (3.11)
+
+
+def frequency_output_matrix(n_areas: int) -> np.ndarray:
+    """Output matrix C with Δf = C x for the state x of the N-area system (3.12).
+
+    The state is ordered [ΔPg, ΔPm, Δf, ΔPtie] per area (:data:`STATE_NAMES`), so row i
+    selects state 4 i + 2, the frequency deviation of area i (the output of the internal
+    models of Sec. 4.4).
+
+    Parameters
+    ----------
+    n_areas : int
+        Number of areas N >= 1.
+
+    Returns
+    -------
+    ndarray (N, 4 N)
+    """
+    if int(n_areas) != n_areas or n_areas < 1:
+        raise ValueError("The 'n_areas' parameter of frequency_output_matrix must be an "
+                         f"integer >= 1. Got {n_areas!r} instead.")
+    n = int(n_areas)
+    C = np.zeros((n, 4 * n))
+    C[np.arange(n), 4 * np.arange(n) + STATE_NAMES.index("df")] = 1.0
+    return C
 
 
 def _area_block(inertia_2h, damping, droop, governor_time_constant, turbine_time_constant):
