@@ -1,6 +1,11 @@
 """Benchmark: adaptive IMC-MPC per case and identifier (Sec. 4.5).
 
-Baseline measured in the same run: the plain Laguerre MPC on the same case and seed. Also
+Baselines measured in the same run: the plain Laguerre MPC on the same case and seed, and
+the same IMC on the generic Python loop (``simulate(..., path="generic")``, the reference
+of the compiled IMC loop of :mod:`lfc.control.imc_compiled`; column "generic", and
+"gen/comp" the speed-up of the compiled path). Times include building the IMC (the inner
+MPC's design), as a notebook pays it. The first compiled run of the process (numba
+loading its on-disk cache, or compiling on a cold cache) is printed first. Also
 printed: the ratio against the thesis's CPU times (MPC 1.5509 s, adaptive IMC 6.6927 s for
 ELM case I, Intel i7 2.9 GHz, MATLAB 2016a, Sec. 4.5.2) and the time per re-identification.
 Named baselines for PEM and ELM: the same IMC with the identifier as it was before the exact
@@ -20,7 +25,8 @@ import lfc
 from bench_ident import previous_identifier
 from lfc.study.build import build_controller, build_imc
 from lfc.study.config import load_study
-from lfc.study.runs import run_case
+from lfc.sim import simulate
+from lfc.study.runs import case_disturbance, case_plant, run_case
 
 ROOT = Path(__file__).resolve().parents[1]
 THESIS_MPC, THESIS_IMC = 1.5509, 6.6927
@@ -35,22 +41,35 @@ def timed(func, repeat=3):
     return best, out
 
 
+def run_on(study, system, case_name, controller, path):
+    """:func:`lfc.study.runs.run_case` (seed 0) on the given simulation path."""
+    case = study.case(case_name)
+    return simulate(case_plant(system, case), controller,
+                    case_disturbance(study, case, system.n_areas, 0),
+                    t_end=study.simulation.t_end, dt=study.simulation.dt, path=path)
+
+
 def main():
     system = lfc.load_system(ROOT / "data" / "systems" / "three_area.toml")
     study = load_study(ROOT / "data" / "experiments" / "ch4.toml", n_areas=system.n_areas)
     t_end = study.simulation.t_end
     previous_classes = {"pem": previous_identifier("pem", "PredictionErrorSS"),
                         "elm": previous_identifier("elm", "ExtremeLearningMachine")}
+    start = time.perf_counter()
+    first = run_on(study, system, "pem_I", build_imc(study, system, "mpc_pem", None), "auto")
+    print(f"first compiled IMC run of the process (numba cache load or compile): "
+          f"{time.perf_counter() - start:.3f} s, path {first.metadata['path']}")
     print(f"adaptive IMC-MPC, {t_end:g} s per run, best of 3 (seed 0)")
-    print(f"{'case':8s} {'controller':28s} {'total [s]':>10s} {'per re-id [ms]':>15s} "
-          f"{'vs MPC':>8s} {'thesis 6.69 s / ours':>21s}")
+    print(f"{'case':8s} {'controller':28s} {'total [s]':>10s} {'generic [s]':>11s} "
+          f"{'gen/comp':>8s} {'per re-id [ms]':>15s} {'vs MPC':>8s} "
+          f"{'thesis 6.69 s / ours':>21s}")
     for case, mpc_name, idents in (("pem_I", "mpc_pem", ("ls", "rls", "pem", "kalman")),
                                    ("pem_III", "mpc_pem", ("pem",)),
                                    ("elm_I", "mpc_elm", ("elm",))):
         base, _ = timed(lambda: run_case(study, system, case,
                                          build_controller(system, study, mpc_name)))
-        print(f"{case:8s} {'MPC (baseline)':28s} {base:10.3f} {'':>15s} {1.0:8.2f} "
-              f"{THESIS_MPC / base:20.0f}x (vs 1.55 s)")
+        print(f"{case:8s} {'MPC (baseline)':28s} {base:10.3f} {'':>11s} {'':>8s} {'':>15s} "
+              f"{1.0:8.2f} {THESIS_MPC / base:20.0f}x (vs 1.55 s)")
         for ident in idents:
             variants = [(ident, scenario, False) for scenario in ("static", "adaptive")]
             if ident in previous_classes:
@@ -59,20 +78,22 @@ def main():
             for ident_, scenario, previous in variants:
                 holder = {}
 
-                def run():
+                def run(path="auto"):
                     imc = build_imc(study, system, mpc_name, ident_, scenario=scenario)
                     if previous:
                         imc.identifier = previous_classes[ident_](**imc.identifier.get_params())
                     holder["imc"] = imc
-                    return run_case(study, system, case, imc)
+                    return run_on(study, system, case, imc, path)
 
-                total, _ = timed(run)
+                generic, _ = timed(lambda: run("generic"))
+                total, trace = timed(run)
+                assert trace.metadata["path"] == "compiled", trace.metadata["path"]
                 per = 1e3 * float(np.mean(holder["imc"].reidentification_times_))
                 label = f"IMC {ident_} {scenario}" + (" previous" if previous else "")
                 ratio = (f"{total / exact_time:19.1f}x (vs current)" if previous
                          else f"{THESIS_IMC / total:20.0f}x")
-                print(f"{case:8s} {label:28s} {total:10.3f} {per:15.2f} {total / base:8.2f} "
-                      f"{ratio}")
+                print(f"{case:8s} {label:28s} {total:10.3f} {generic:11.3f} "
+                      f"{generic / total:8.2f} {per:15.2f} {total / base:8.2f} {ratio}")
                 if scenario == "adaptive" and not previous:
                     exact_time = total
 

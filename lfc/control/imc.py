@@ -265,11 +265,14 @@ class IMC(Controller, LinearController):
     def _check_model(self, model):
         if not isinstance(model, control.StateSpace) or not control.isdtime(model, strict=True):
             raise TypeError("The internal model of IMC must be a discrete control.StateSpace.")
-        if model.ninputs != self.n_areas or model.noutputs != self.n_areas:
+        self._check_model_size(model.ninputs, model.noutputs, model.dt)
+
+    def _check_model_size(self, n_inputs: int, n_outputs: int, dt) -> None:
+        if n_inputs != self.n_areas or n_outputs != self.n_areas:
             raise ValueError(f"The internal model of IMC must map {self.n_areas} inputs to "
-                             f"{self.n_areas} outputs; got {model.ninputs} -> {model.noutputs}.")
-        if abs(model.dt - self.sample_time) > 1e-12:
-            raise ValueError(f"The internal model's sample time {model.dt:g} s differs from the "
+                             f"{self.n_areas} outputs; got {n_inputs} -> {n_outputs}.")
+        if dt is True or abs(dt - self.sample_time) > 1e-12:
+            raise ValueError(f"The internal model's sample time {dt:g} s differs from the "
                              f"controller's {self.sample_time:g} s.")
 
     @property
@@ -420,10 +423,12 @@ class IMC(Controller, LinearController):
             n = self.n_areas
             # Linearise at the nominal point, where the constant regressor (if any) is 1.
             u0 = np.r_[np.zeros(n), 1.0] if self.intercept else np.zeros(n)
-            new = ident.to_state_space(self.sample_time, y0=np.zeros(n), u0=u0)
-            new = control.ss(new.A, new.B[:, :n], new.C, new.D[:, :n], self.sample_time)
-            reason = self._rejection(new)
+            identified = ident.to_state_space(self.sample_time, y0=np.zeros(n), u0=u0)
+            # the model without the constant input; built as a StateSpace only if deployed
+            mats = (identified.A, identified.B[:, :n], identified.C, identified.D[:, :n])
+            reason = self._rejection(*mats, identified.dt)
             if reason is None:
+                new = control.ss(*mats, self.sample_time)
                 self._switch_model(new, u, y, lag)
                 self.models_.append((float(t), new))
                 if self.redesign is not None:
@@ -482,19 +487,23 @@ class IMC(Controller, LinearController):
         if np.all(np.isfinite(fit)):
             self.model_fit_.append((t, np.asarray(fit, dtype=float)))
 
-    def _rejection(self, model) -> str | None:
-        """Why an identified model cannot be the internal model, or None when it can."""
+    def _rejection(self, A, B, C, D, dt) -> str | None:
+        """Why the identified model (A, B, C, D) at sample time ``dt`` cannot be the
+        internal model, or None when it can."""
         try:
-            self._check_model(model)
-        except (TypeError, ValueError) as exc:
+            if A.shape[0] != A.shape[1] or B.shape[0] != A.shape[0] \
+                    or C.shape[1] != A.shape[0] or D.shape != (C.shape[0], B.shape[1]):
+                raise ValueError(f"inconsistent matrices A {A.shape}, B {B.shape}, "
+                                 f"C {C.shape}, D {D.shape}")
+            self._check_model_size(B.shape[1], C.shape[0], dt)
+        except ValueError as exc:
             return f"malformed: {exc}"
-        mats = (model.A, model.B, model.C, model.D)
-        if not all(np.all(np.isfinite(M)) for M in mats):
+        if not all(np.all(np.isfinite(M)) for M in (A, B, C, D)):
             return "numerical failure: non-finite model"
         # An unstable internal model would make d̂ grow without bound (IMC needs a stable G).
         # A radius within 1e-9 of 1 is the marginal mode of the interconnected system
         # (Σ ΔPtie is conserved, eigenvalue 1 of the ZOH model), which no input excites.
-        radius = float(np.max(np.abs(np.linalg.eigvals(model.A))))
+        radius = float(np.max(np.abs(np.linalg.eigvals(A))))
         if radius > 1.0 + 1e-9:
             return f"unstable: spectral radius {radius:.6g} > 1"
         return None

@@ -215,7 +215,7 @@ class IMCLaw(CompiledLaw):
     :class:`~lfc.sim.compiled.LinearLaw`; built by ``IMC.linear_law``.
 
     :meth:`run` runs :func:`imc_loop` segment by segment; at each re-identification it
-    hands the recorded rows to the IMC (``IMC._reidentify_rows``), then re-reads the
+    hands the recorded rows to the IMC (``IMC._reidentify``), then re-reads the
     internal model, its state and the inner controller's law. :meth:`finish` writes the
     loop's state and the disturbance-estimate log back into the IMC.
     """
