@@ -36,21 +36,19 @@ _SAMPLE, _PHASE, _PENDING = range(3)
 
 
 @numba.njit(cache=True, nogil=True)
+def _model_step(A, B, x, u, x_new):  # pragma: no cover - compiled
+    """x ← A x + B u (4.32)-(4.33) in place (BLAS products, as the generic path's numpy);
+    ``x_new`` a scratch vector."""
+    x_new[:] = A @ x + B @ u
+    x[:] = x_new
+
+
+@numba.njit(cache=True, nogil=True)
 def replay_state(A, B, x, inputs):  # pragma: no cover - compiled
     """x ← A x + B u over the rows u of ``inputs`` (n_rows, n_inputs), in place on x."""
-    n, m = B.shape
-    x_new = np.empty(n)
+    x_new = np.empty(x.shape[0])
     for k in range(inputs.shape[0]):
-        for i in range(n):
-            s = 0.0
-            for j in range(n):
-                s += A[i, j] * x[j]
-            g = 0.0
-            for j in range(m):
-                g += B[i, j] * inputs[k, j]
-            x_new[i] = s + g
-        for i in range(n):
-            x[i] = x_new[i]
+        _model_step(A, B, x, inputs[k], x_new)
     return x
 
 
@@ -133,16 +131,7 @@ def imc_loop(Ad, Bc, Bl, bias, load, ratio, low, high, grc_step, bound, out, U,
                     if adaptive:
                         inputs[j - 1, i] = u_model[i]
             if j > 0:                                            # x̂ ← A x̂ + B p
-                for r in range(nm):
-                    s = 0.0
-                    for c in range(nm):
-                        s += Am[r, c] * x_model[c]
-                    g = 0.0
-                    for c in range(m):
-                        g += Bm[r, c] * u_model[c]
-                    xm_new[r] = s + g
-                for r in range(nm):
-                    x_model[r] = xm_new[r]
+                _model_step(Am, Bm, x_model, u_model, xm_new)
             for i in range(m):
                 s = 0.0
                 for c in range(nm):
