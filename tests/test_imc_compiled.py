@@ -110,12 +110,15 @@ def assert_same_run(generic, compiled, perturbed):
 
 
 # (case, inner MPC, identifier, scenario, [imc] overrides): every identifier of chapter 4,
-# both model inputs and measurements, F = 1 and F != 1, static and adaptive controller.
+# both model inputs and measurements, F = 1 and F != 1, static and adaptive controller,
+# bumpless (the file's default, with the IMC-loop check when F != 1) and plain switching.
 CH4_RUNS = [
     ("pem_I", "mpc_pem", None, "static", {}),
     ("pem_I", "mpc_pem", None, "static",
      dict(filter_time_constant=0.5, measurement="sample", model_input="control")),
     ("pem_I", "mpc_pem", "ls", "adaptive", dict(filter_time_constant=0.5)),
+    ("pem_I", "mpc_pem", "ls", "adaptive",
+     dict(filter_time_constant=0.5, switching="plain", loop_check=False)),
     ("pem_II", "mpc_pem", "rls", "static", dict(measurement="sample")),
     ("pem_III", "mpc_pem", "pem", "adaptive", {}),
     ("pem_I", "mpc_pem", "pem", "static", dict(filter_time_constant=0.5)),

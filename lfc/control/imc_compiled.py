@@ -260,9 +260,11 @@ class IMCLaw(CompiledLaw):
                 break
             imc._pending = int(counters[_PENDING])
             counters[_PENDING] = 0
+            imc._d_filtered = memory[_D_FILTERED].copy()   # a bumpless switch changes it
             end = k + 1 - imc._lag_samples
             imc._reidentify(float(times[k * ratio]), inputs[start:end].copy(),
                             outputs[start:end].copy())
+            memory[_D_FILTERED] = imc._d_filtered
             if imc.model_updates_[-1].redesign is not None:
                 law = self._inner_law(imc)                 # the redesign may change gains
             keep = imc._history_kept()
