@@ -60,6 +60,14 @@ identifier is treated as "freeze"; any other error is a bug or a misconfiguratio
 propagates. A misconfigured identifier fails at construction (its own validation, and
 :meth:`lfc.ident.Identifier.check_dimensions` against the IMC's data dimensions).
 
+Simulation paths. Between two re-identifications the IMC law is linear and time-invariant.
+With a :class:`~lfc.sim.compiled.LinearLaw` inner controller (PI, unconstrained MPC or
+Laguerre MPC) and the exact linear plant, :func:`lfc.simulate` runs the loop compiled
+(:class:`lfc.control.imc_compiled.IMCLaw`, ``Trace.metadata["path"] == "compiled"``),
+returning to Python only at each re-identification, which runs the same code
+(:meth:`IMC._reidentify`) as the generic loop; otherwise the generic loop calls
+:meth:`IMC.step` at every sample.
+
 Array convention: the model maps ΔP or ΔPc (n_areas,) to Δf (n_areas,) at the controller's
 sample time.
 """

@@ -227,7 +227,9 @@ class IMCLaw(CompiledLaw):
         n_samples = (n_steps + ratio - 1) // ratio
         adaptive = imc.identifier is not None
         dt = imc.sample_time / ratio
-        times = np.arange(n_steps) * dt                    # the trace's time, t_k = k dt
+        # The trace's time t_k = k dt, with dt = Ts / ratio (the law is not given the plant's
+        # dt; the two agree to an ulp, far inside the 1e-9 s of the warm-up comparison).
+        times = np.arange(n_steps) * dt
         first_update = n_samples
         if adaptive:
             ready = np.flatnonzero(times[::ratio] + 1e-9 >= imc.warmup)
