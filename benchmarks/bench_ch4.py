@@ -32,11 +32,14 @@ ROOT = Path(__file__).resolve().parents[1]
 THESIS_MPC, THESIS_IMC = 1.5509, 6.6927
 
 
-def timed(func, repeat=3):
+def timed(func, repeat=3, setup=None):
+    """Best wall time of ``func()`` (or ``func(setup())``, ``setup`` not timed) and its
+    last result."""
     best, out = np.inf, None
     for _ in range(repeat):
+        args = () if setup is None else (setup(),)
         start = time.perf_counter()
-        out = func()
+        out = func(*args)
         best = min(best, time.perf_counter() - start)
     return best, out
 
@@ -60,16 +63,28 @@ def main():
     print(f"first compiled IMC run of the process (numba cache load or compile): "
           f"{time.perf_counter() - start:.3f} s, path {first.metadata['path']}")
     print(f"adaptive IMC-MPC, {t_end:g} s per run, best of 3 (seed 0)")
-    print(f"{'case':8s} {'controller':28s} {'total [s]':>10s} {'generic [s]':>11s} "
-          f"{'gen/comp':>8s} {'per re-id [ms]':>15s} {'vs MPC':>8s} "
+    print("total: build + simulate on the compiled path; simulate: the same without the "
+          "build (the IMC's inner MPC design); generic: build + simulate on the generic loop")
+    print(f"{'case':8s} {'controller':28s} {'total [s]':>10s} {'simulate':>9s} "
+          f"{'generic [s]':>11s} {'gen/comp':>8s} {'per re-id [ms]':>15s} {'vs MPC':>8s} "
           f"{'thesis 6.69 s / ours':>21s}")
     for case, mpc_name, idents in (("pem_I", "mpc_pem", ("ls", "rls", "pem", "kalman")),
                                    ("pem_III", "mpc_pem", ("pem",)),
                                    ("elm_I", "mpc_elm", ("elm",))):
         base, _ = timed(lambda: run_case(study, system, case,
                                          build_controller(system, study, mpc_name)))
-        print(f"{case:8s} {'MPC (baseline)':28s} {base:10.3f} {'':>11s} {'':>8s} {'':>15s} "
-              f"{1.0:8.2f} {THESIS_MPC / base:20.0f}x (vs 1.55 s)")
+        print(f"{case:8s} {'MPC (baseline)':28s} {base:10.3f} {'':>9s} {'':>11s} {'':>8s} "
+              f"{'':>15s} {1.0:8.2f} {THESIS_MPC / base:20.0f}x (vs 1.55 s)")
+        fixed_generic, _ = timed(lambda: run_on(study, system, case,
+                                                build_imc(study, system, mpc_name, None),
+                                                "generic"))
+        fixed, _ = timed(lambda: run_on(study, system, case,
+                                        build_imc(study, system, mpc_name, None), "auto"))
+        fixed_sim, _ = timed(lambda imc: run_on(study, system, case, imc, "auto"),
+                             setup=lambda: build_imc(study, system, mpc_name, None))
+        print(f"{case:8s} {'IMC fixed model':28s} {fixed:10.3f} {fixed_sim:9.3f} "
+              f"{fixed_generic:11.3f} {fixed_generic / fixed:8.2f} {'':>15s} "
+              f"{fixed / base:8.2f} {THESIS_IMC / fixed:20.0f}x")
         for ident in idents:
             variants = [(ident, scenario, False) for scenario in ("static", "adaptive")]
             if ident in previous_classes:
@@ -78,22 +93,28 @@ def main():
             for ident_, scenario, previous in variants:
                 holder = {}
 
-                def run(path="auto"):
+                def build():
                     imc = build_imc(study, system, mpc_name, ident_, scenario=scenario)
                     if previous:
                         imc.identifier = previous_classes[ident_](**imc.identifier.get_params())
                     holder["imc"] = imc
-                    return run_on(study, system, case, imc, path)
+                    return imc
+
+                def run(path="auto"):
+                    return run_on(study, system, case, build(), path)
 
                 generic, _ = timed(lambda: run("generic"))
+                simulate_only, _ = timed(lambda imc: run_on(study, system, case, imc, "auto"),
+                                         setup=build)
                 total, trace = timed(run)
                 assert trace.metadata["path"] == "compiled", trace.metadata["path"]
                 per = 1e3 * float(np.mean(holder["imc"].reidentification_times_))
                 label = f"IMC {ident_} {scenario}" + (" previous" if previous else "")
                 ratio = (f"{total / exact_time:19.1f}x (vs current)" if previous
                          else f"{THESIS_IMC / total:20.0f}x")
-                print(f"{case:8s} {label:28s} {total:10.3f} {generic:11.3f} "
-                      f"{generic / total:8.2f} {per:15.2f} {total / base:8.2f} {ratio}")
+                print(f"{case:8s} {label:28s} {total:10.3f} {simulate_only:9.3f} "
+                      f"{generic:11.3f} {generic / total:8.2f} {per:15.2f} {total / base:8.2f} "
+                      f"{ratio}")
                 if scenario == "adaptive" and not previous:
                     exact_time = total
 
