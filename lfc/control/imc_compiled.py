@@ -13,7 +13,13 @@ the internal model and the inner law (a redesign changes its gains) and continue
 The arithmetic follows the order of the generic path (``IMC._compute`` and the inner
 controller's ``step``/``applied``), including the interval means of
 :func:`lfc.sim.plant.interval_mean` computed from the recorded plant steps, so the traces
-agree with ``simulate(..., path="generic")`` to rounding (tested to 1e-12).
+agree with ``simulate(..., path="generic")`` to rounding, with the same adaptation
+decisions. The plant step sums in another order than the generic path's BLAS products
+(1e-15 in the data); a well-conditioned identification keeps the traces within 1e-12,
+an ill-conditioned one (a 50-sample first fit, RLS, Kalman, grey box) amplifies that
+rounding exactly as it amplifies a one-ulp change of the load on the generic path itself
+(measured on the chapter-4 cases, 30 s, seeds 0-9: up to 6e-11 in the traces, no
+decision changed; tested in ``tests/test_imc_compiled.py``).
 """
 
 from __future__ import annotations
