@@ -60,6 +60,14 @@ identifier is treated as "freeze"; any other error is a bug or a misconfiguratio
 propagates. A misconfigured identifier fails at construction (its own validation, and
 :meth:`lfc.ident.Identifier.check_dimensions` against the IMC's data dimensions).
 
+Simulation paths. Between two re-identifications the IMC law is linear and time-invariant.
+With a :class:`~lfc.sim.compiled.LinearLaw` inner controller (PI, unconstrained MPC or
+Laguerre MPC) and the exact linear plant, :func:`lfc.simulate` runs the loop compiled
+(:class:`lfc.control.imc_compiled.IMCLaw`, ``Trace.metadata["path"] == "compiled"``),
+returning to Python only at each re-identification, which runs the same code
+(:meth:`IMC._reidentify`) as the generic loop; otherwise the generic loop calls
+:meth:`IMC.step` at every sample.
+
 Array convention: the model maps ΔP or ΔPc (n_areas,) to Δf (n_areas,) at the controller's
 sample time.
 """
@@ -75,9 +83,12 @@ import numpy as np
 
 from .._validation import check_positive
 from .._errors import PoorExcitation
-from ..model.system import area_control_error
+from ..model.discretise import zoh
+from ..model.system import area_control_error, frequency_output_matrix
+from ..sim.compiled import LinearController, LinearLaw
 from ..sim.trace import Series
 from .base import Controller, Measurement
+from .imc_compiled import IMCLaw, replay_state
 
 __all__ = ["IMC", "ModelUpdate", "nominal_internal_model", "swing_parameters", "net_power",
            "filter_gain", "MODEL_INPUTS", "MEASUREMENTS", "SWITCHINGS"]
@@ -132,9 +143,8 @@ def nominal_internal_model(system, sample_time: float,
         raise ValueError(f"The 'model_input' parameter must be one of {MODEL_INPUTS}. "
                          f"Got {model_input!r} instead.")
     A, Bc, _, _ = system.matrices()
-    C = np.zeros((n, 4 * n))
-    C[np.arange(n), 4 * np.arange(n) + 2] = 1.0
-    return control.c2d(control.ss(A, Bc, C, np.zeros((n, n))), sample_time, method="zoh")
+    Ad, Bd = zoh(A, Bc, sample_time)
+    return control.ss(Ad, Bd, frequency_output_matrix(n), np.zeros((n, n)), sample_time)
 
 
 def net_power(dPm, dPtie):
@@ -166,8 +176,13 @@ def swing_parameters(model: control.StateSpace, physical_only: bool = True):
     return inertia_2h, damping
 
 
-class IMC(Controller):
+class IMC(Controller, LinearController):
     """Internal Model Control wrapper (4.29)-(4.31), optionally adaptive.
+
+    Between two re-identifications the IMC law is linear and time-invariant; when the inner
+    controller has a :class:`~lfc.sim.compiled.LinearLaw` (PI, unconstrained MPC or
+    Laguerre MPC), :func:`lfc.simulate` runs the loop compiled (:meth:`linear_law`,
+    :mod:`lfc.control.imc_compiled`) and returns to Python only to re-identify.
 
     Parameters
     ----------
@@ -291,11 +306,14 @@ class IMC(Controller):
     def _check_model(self, model):
         if not isinstance(model, control.StateSpace) or not control.isdtime(model, strict=True):
             raise TypeError("The internal model of IMC must be a discrete control.StateSpace.")
-        if model.ninputs != self.n_areas or model.noutputs != self.n_areas:
+        self._check_model_size(model.ninputs, model.noutputs, model.dt)
+
+    def _check_model_size(self, n_inputs: int, n_outputs: int, dt) -> None:
+        if n_inputs != self.n_areas or n_outputs != self.n_areas:
             raise ValueError(f"The internal model of IMC must map {self.n_areas} inputs to "
-                             f"{self.n_areas} outputs; got {model.ninputs} -> {model.noutputs}.")
-        if abs(model.dt - self.sample_time) > 1e-12:
-            raise ValueError(f"The internal model's sample time {model.dt:g} s differs from the "
+                             f"{self.n_areas} outputs; got {n_inputs} -> {n_outputs}.")
+        if dt is True or abs(dt - self.sample_time) > 1e-12:
+            raise ValueError(f"The internal model's sample time {dt:g} s differs from the "
                              f"controller's {self.sample_time:g} s.")
 
     @property
@@ -382,22 +400,45 @@ class IMC(Controller):
             self._y_hist.append(m.df.copy())
             self._pending += 1
             if self._pending >= self._per_update and t + 1e-9 >= self.warmup:
-                self._reidentify(t)
-                # Only the recent past is used after the first fit (replay, fit window).
-                keep = max(self.replay_samples, self.fit_window) + 1 + lag
+                # with interval means the newest row's input is not complete yet and waits
+                n_rows = len(self._u_hist) - lag
+                self._reidentify(t, np.asarray(self._u_hist[:n_rows]),
+                                 np.asarray(self._y_hist[:n_rows]))
+                keep = self._history_kept()
                 if self._fitted and len(self._u_hist) > keep:
                     del self._u_hist[:-keep], self._y_hist[:-keep]
         self._u_prev = np.array(p, dtype=float)
         self._k += 1
         return u
 
-    def _reidentify(self, t: float) -> None:
-        # Rows pair y[k] with the u[k] applied after it, as the ARX regressor (4.37) expects;
-        # with interval means the newest row's input is not complete yet and waits.
-        lag = self._lag()
-        n_rows = len(self._u_hist) - lag
-        u = np.asarray(self._u_hist[:n_rows])
-        y = np.asarray(self._y_hist[:n_rows])
+    def _history_kept(self) -> int:
+        """Rows of identification data kept once the identifier is fitted: only the recent
+        past is used after the first fit (replay, fit window)."""
+        return max(self.replay_samples, self.fit_window) + 1 + self._lag_samples
+
+    def linear_law(self) -> IMCLaw | None:
+        """The compiled IMC loop (:class:`~lfc.control.imc_compiled.IMCLaw`) when the inner
+        controller's law is a :class:`~lfc.sim.compiled.LinearLaw`, else None.
+
+        Between re-identifications the law is the parallel model, the filter F and the inner
+        linear law on Δf_seen = ŷ + F d̂ (4.29)-(4.31); the compiled loop returns to Python
+        at each re-identification. None for a subclass that changes the law.
+        """
+        if type(self)._compute is not IMC._compute or type(self).applied is not IMC.applied:
+            return None
+        inner = self.controller
+        if not isinstance(inner, LinearController) \
+                or not isinstance(inner.linear_law(), LinearLaw):
+            return None
+        return IMCLaw(self)
+
+    def _reidentify(self, t: float, u: np.ndarray, y: np.ndarray) -> None:
+        """Re-identify at time ``t`` from the rows ``u`` (model inputs) and ``y`` (Δf) kept
+        since the start or the last trim; the last ``self._pending`` rows are new.
+
+        Rows pair y[k] with the u[k] applied after it, as the ARX regressor (4.37) expects.
+        """
+        lag = self._lag_samples
         regressors = np.hstack([u, np.ones((len(u), 1))]) if self.intercept else u
         ident = self.identifier
         start = time.perf_counter()
@@ -422,9 +463,14 @@ class IMC(Controller):
             n = self.n_areas
             # Linearise at the nominal point, where the constant regressor (if any) is 1.
             u0 = np.r_[np.zeros(n), 1.0] if self.intercept else np.zeros(n)
-            new = ident.to_state_space(self.sample_time, y0=np.zeros(n), u0=u0)
-            new = control.ss(new.A, new.B[:, :n], new.C, new.D[:, :n], self.sample_time)
-            reason = self._rejection(new)
+            identified = ident.to_state_space(self.sample_time, y0=np.zeros(n), u0=u0)
+            # the model without the constant input; built as a StateSpace only if deployed
+            mats = (identified.A, identified.B[:, :n], identified.C, identified.D[:, :n])
+            reason = self._rejection(*mats, identified.dt)
+            if reason is None:
+                new = control.ss(*mats, self.sample_time)
+                if self.loop_check is not None:    # the IMC loop it would close
+                    reason = self.loop_check(self.controller, new)
             if reason is None:
                 self._switch_model(new, u, y, lag)
                 self.models_.append((float(t), new))
@@ -484,23 +530,25 @@ class IMC(Controller):
         if np.all(np.isfinite(fit)):
             self.model_fit_.append((t, np.asarray(fit, dtype=float)))
 
-    def _rejection(self, model) -> str | None:
-        """Why an identified model cannot be the internal model, or None when it can."""
+    def _rejection(self, A, B, C, D, dt) -> str | None:
+        """Why the identified model (A, B, C, D) at sample time ``dt`` cannot be the
+        internal model, or None when it can."""
         try:
-            self._check_model(model)
-        except (TypeError, ValueError) as exc:
+            if A.shape[0] != A.shape[1] or B.shape[0] != A.shape[0] \
+                    or C.shape[1] != A.shape[0] or D.shape != (C.shape[0], B.shape[1]):
+                raise ValueError(f"inconsistent matrices A {A.shape}, B {B.shape}, "
+                                 f"C {C.shape}, D {D.shape}")
+            self._check_model_size(B.shape[1], C.shape[0], dt)
+        except ValueError as exc:
             return f"malformed: {exc}"
-        mats = (model.A, model.B, model.C, model.D)
-        if not all(np.all(np.isfinite(M)) for M in mats):
+        if not all(np.all(np.isfinite(M)) for M in (A, B, C, D)):
             return "numerical failure: non-finite model"
         # An unstable internal model would make d̂ grow without bound (IMC needs a stable G).
         # A radius within 1e-9 of 1 is the marginal mode of the interconnected system
         # (Σ ΔPtie is conserved, eigenvalue 1 of the ZOH model), which no input excites.
-        radius = float(np.max(np.abs(np.linalg.eigvals(model.A))))
+        radius = float(np.max(np.abs(np.linalg.eigvals(A))))
         if radius > 1.0 + 1e-9:
             return f"unstable: spectral radius {radius:.6g} > 1"
-        if self.loop_check is not None:
-            return self.loop_check(self.controller, model)
         return None
 
     def applied(self, u: np.ndarray) -> None:
@@ -521,8 +569,8 @@ class IMC(Controller):
         # applied yet; with lag (interval means) every row's input has been applied.
         start = max(0, len(u) - 1 - self.replay_samples)
         x = np.linalg.pinv(model.C) @ y[start]
-        for k in range(start, len(u) - 1 + lag):
-            x = model.A @ x + model.B @ u[k]
+        A, B = (np.ascontiguousarray(M, dtype=float) for M in (model.A, model.B))
+        x = replay_state(A, B, x, np.ascontiguousarray(u[start:len(u) - 1 + lag]))
         if self.switching == "bumpless":
             # Both states are at the current sample: keep ŷ + d_F continuous.
             self._d_filtered = self._d_filtered + (self.model.C @ self._x - model.C @ x)
