@@ -32,6 +32,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..model.discretise import zoh
+from ..model.system import frequency_output_matrix
 
 __all__ = ["imc_closed_loop", "imc_loop_radius", "IMC_MODEL_INPUTS"]
 
@@ -109,8 +110,7 @@ def imc_closed_loop(system, controller, model, *, filter_gain: float, model_inpu
                       for a in controller.as_state_space(C_ace))
     Ag, Bg, Cg = (np.asarray(a, dtype=float) for a in (model.A, model.B, model.C))
     nm, nk = Ag.shape[0], Ak.shape[0]
-    freq = np.zeros((n, nx))
-    freq[np.arange(n), 4 * np.arange(n) + 2] = 1.0
+    freq = frequency_output_matrix(n)
     power = np.zeros((n, nx))                     # ΔPm − ΔPtie of each area (2.11)
     power[np.arange(n), 4 * np.arange(n) + 1] = 1.0
     power[np.arange(n), 4 * np.arange(n) + 3] = -1.0

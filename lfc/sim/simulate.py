@@ -279,9 +279,10 @@ def simulate(system, controller=None,
 
     Two paths give the same trace to rounding. When the plant is a :class:`LinearPlant`
     and the controller a linear time-invariant law (:class:`~lfc.sim.compiled.LinearController`
-    with a law: PI, unconstrained MPC and Laguerre MPC), plant and controller run fused in
-    compiled code (:mod:`lfc.sim.compiled`); otherwise (IMC, constrained MPC, any other
-    controller or plant) the generic Python loop calls the controller at every sample.
+    with a law: PI, unconstrained and constrained MPC and Laguerre MPC, and an IMC around
+    one of the linear ones, which leaves the compiled loop only for its re-identifications),
+    plant and controller run in compiled code (:mod:`lfc.sim.compiled`); otherwise (any
+    other controller or plant) the generic Python loop calls the controller at every sample.
     ``Trace.metadata["path"]`` says which ran.
 
     Parameters

@@ -107,7 +107,7 @@ def robustness_study(params) -> RobustnessStudy:
 
 def run_controllers(rs: RobustnessStudy) -> tuple[dict, dict]:
     """Draw the plants and run every controller of :data:`CONTROLLERS` on them (the PI and
-    the Laguerre MPC on all, compiled; the adaptive IMC on the first ``n_imc``, generic loop).
+    the Laguerre MPC on all, compiled; the adaptive IMC on the first ``n_imc``, plant by plant).
 
     Returns
     -------

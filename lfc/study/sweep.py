@@ -376,17 +376,8 @@ def _interpretations(spec, group, mode) -> list:
             options.append([(axis_name, v) for v in values])
         for combo in itertools.product(*options):
             choices = tuple((a, v) for a, v in combo if v != _primary_value(spec, a, group))
-            if not choices:
-                continue
-            settings, requires = primary, None
-            for a, v in choices:
-                entry = spec["axes"][a]["values"][v]
-                settings = _merge(settings, entry)
-                requires = requires or entry["requires"]
-            settings["_principle"] = "; ".join(spec["axes"][a]["values"][v]["principle"]
-                                              for a, v in choices)
-            name = "; ".join(f"{a}={v}" for a, v in choices)
-            out.append(Interpretation(group, name, choices, seeds(n_primary), requires, settings))
+            if choices:
+                out.append(_combined(spec, group, primary, choices, seeds(n_primary)))
         return out
     for axis_name in axes:
         axis = spec["axes"][axis_name]
@@ -407,18 +398,22 @@ def _interpretations(spec, group, mode) -> list:
         for combo in spec["sweep"]["combinations"]:
             choices = tuple((a, v) for a, v in combo.items()
                             if v != _primary_value(spec, a, group))
-            if len(choices) < 2:
-                continue             # the same as a one-axis interpretation for this group
-            settings, requires = primary, None
-            for a, v in choices:
-                entry = spec["axes"][a]["values"][v]
-                settings = _merge(settings, entry)
-                requires = requires or entry["requires"]
-            settings["_principle"] = "; ".join(spec["axes"][a]["values"][v]["principle"]
-                                              for a, v in choices)
-            out.append(Interpretation(group, "; ".join(f"{a}={v}" for a, v in choices),
-                                      choices, seeds(n_other), requires, settings))
+            if len(choices) >= 2:    # else the same as a one-axis interpretation here
+                out.append(_combined(spec, group, primary, choices, seeds(n_other)))
     return out
+
+
+def _combined(spec, group, primary, choices, seeds) -> Interpretation:
+    """The interpretation ``"a=v; b=w"`` of several non-primary axis values at once."""
+    settings, requires = primary, None
+    for a, v in choices:
+        entry = spec["axes"][a]["values"][v]
+        settings = _merge(settings, entry)
+        requires = requires or entry["requires"]
+    settings["_principle"] = "; ".join(spec["axes"][a]["values"][v]["principle"]
+                                      for a, v in choices)
+    return Interpretation(group, "; ".join(f"{a}={v}" for a, v in choices), choices, seeds,
+                          requires, settings)
 
 
 def _canonical(obj) -> str:
