@@ -282,3 +282,15 @@ def test_switching_and_loop_check_are_validated(three_area):
         IMC(pi(three_area), model, three_area.bias, switching="smooth")
     with pytest.raises(TypeError, match="'loop_check' parameter of IMC"):
         IMC(pi(three_area), model, three_area.bias, loop_check=True)
+
+
+def test_adaptation_counts_tell_the_loop_check_apart(three_area):
+    dist = lfc.disturbance.step([0.2] * 3) + lfc.disturbance.noise(0.1, seed=4, n_areas=3)
+    imc = IMC(pi(three_area), nominal_internal_model(three_area, TS), three_area.bias,
+              identifier=LeastSquares(window=300), filter_time_constant=0.5,
+              loop_check=lambda c, m: "unsafe IMC loop: radius 2 on the nominal plant")
+    lfc.simulate(three_area, imc, dist, t_end=12.0)
+    counts = imc.adaptation_counts()
+    refused = sum((u.reason or "").startswith("unsafe IMC loop") for u in imc.model_updates_)
+    assert counts["unsafe_loop"] == refused > 0
+    assert counts["unstable"] >= counts["unsafe_loop"] and counts["accepted"] == 0

@@ -497,8 +497,9 @@ class IMC(Controller, LinearController):
         Returns
         -------
         dict
-            ``"updates"``, ``"accepted"``, ``"frozen"``, ``"unstable"``,
-            ``"redesign_deployed"``, ``"redesign_refused"`` (ints) and
+            ``"updates"``, ``"accepted"``, ``"frozen"``, ``"unstable"`` (the model or
+            the IMC loop it would close), ``"unsafe_loop"`` (of those, refused by the loop
+            check), ``"redesign_deployed"``, ``"redesign_refused"`` (ints) and
             ``"frozen_reasons"``, ``"refused_reasons"`` (Counter of the reason's kind, the
             text before the first colon, e.g. "poor excitation", "unsafe").
         """
@@ -510,6 +511,8 @@ class IMC(Controller, LinearController):
             "accepted": sum(u.decision == "accepted" for u in ups),
             "frozen": sum(u.decision == "frozen" for u in ups),
             "unstable": sum(u.decision == "unstable" for u in ups),
+            "unsafe_loop": sum(u.decision == "unstable"
+                               and (u.reason or "").startswith("unsafe IMC loop") for u in ups),
             "redesign_deployed": sum(u.redesign == "deployed" for u in ups),
             "redesign_refused": len(refused),
             "frozen_reasons": Counter((u.reason or "unknown").split(":")[0] for u in ups

@@ -297,11 +297,10 @@ def switching_rows(study, system, case: str, maker, seeds, taus, *, t_end=None) 
                         peaks.append(float(np.max(np.abs(trace.df))))
                     except SimulationDiverged:
                         diverged += 1
-                    for update in controller.model_updates_:
-                        unsafe = "unsafe IMC loop" in (update.reason or "")
-                        counts["unsafe"] += unsafe
-                        counts["unstable"] += update.decision == "unstable" and not unsafe
-                        counts["accepted"] += update.decision == "accepted"
+                    c = controller.adaptation_counts()
+                    counts["unsafe"] += c["unsafe_loop"]
+                    counts["unstable"] += c["unstable"] - c["unsafe_loop"]
+                    counts["accepted"] += c["accepted"]
                 peak = fmt_iv(mean_interval(peaks)) if peaks else "-"
                 rows.append([tau, kind, switching, len(seeds), diverged, peak,
                              counts["unstable"], counts["unsafe"], counts["accepted"]])

@@ -633,6 +633,7 @@ def run_one(run: dict) -> list[tuple[str, int, float]]:
         rows += [("updates", 0, float(counts["updates"])),
                  ("updates_frozen", 0, float(counts["frozen"] + counts["unstable"])),
                  ("updates_unstable", 0, float(counts["unstable"])),
+                 ("updates_unsafe_loop", 0, float(counts["unsafe_loop"])),
                  ("redesigns", 0, float(counts["redesign_deployed"])),
                  ("redesigns_refused", 0, float(counts["redesign_refused"]))]
         rows += [(f"{FREEZE_REASON}{reason}", 0, float(n))
@@ -1102,9 +1103,10 @@ def adaptation_counts(the_plan: Plan, result: SweepResult) -> list[dict]:
     Returns
     -------
     list of dict
-        ``group, interpretation, case, runs, updates, frozen, unstable, redesigns,
-        refused, reasons, diverged``: mean re-identifications, frozen updates (of which
-        rejected as unstable), deployed and refused redesigns per run, the mean count per
+        ``group, interpretation, case, runs, updates, frozen, unstable, unsafe_loop,
+        redesigns, refused, reasons, diverged``: mean re-identifications, frozen updates (of
+        which rejected as unstable, and of those refused by the IMC-loop check), deployed
+        and refused redesigns per run, the mean count per
         run of each freeze reason (dict reason -> float), and the number of runs whose
         closed loop diverged.
     """
@@ -1123,6 +1125,7 @@ def adaptation_counts(the_plan: Plan, result: SweepResult) -> list[dict]:
                         "runs": len(keys), "updates": float(get("updates").mean()),
                         "frozen": float(get("updates_frozen").mean()),
                         "unstable": float(get("updates_unstable").mean()),
+                        "unsafe_loop": float(get("updates_unsafe_loop").mean()),
                         "redesigns": float(get("redesigns").mean()),
                         "refused": float(get("redesigns_refused").mean()),
                         "reasons": {m[len(FREEZE_REASON):]: float(get(m).mean())
@@ -1180,14 +1183,15 @@ def verdict_tables(the_plan: Plan, result: SweepResult, published_dir) -> dict:
          "optimistic end of the paired 95 % interval over the primary seeds)"])
     tables["adaptation.csv"] = (
         ["group", "interpretation", "case", "runs", "updates per run", "frozen per run",
-         "unstable per run", "redesigns per run", "refused per run", "diverged runs",
-         "freeze reasons per run"],
+         "unstable per run", "unsafe IMC loop per run", "redesigns per run",
+         "refused per run", "diverged runs", "freeze reasons per run"],
         [[r["group"], r["interpretation"], r["case"], r["runs"], r["updates"], r["frozen"],
-          r["unstable"], r["redesigns"], r["refused"], r["diverged"],
+          r["unstable"], r["unsafe_loop"], r["redesigns"], r["refused"], r["diverged"],
           "; ".join(f"{k} {v:.1f}" for k, v in r["reasons"].items()) or "-"]
          for r in adaptation_counts(the_plan, result)],
         ["frozen: the identifier judged the data unexciting, failed or gave an unstable model "
-         "(unstable: rejected after the fit); refused: a redesign the safety check kept out"])
+         "(unstable: rejected after the fit, the model or its IMC loop; unsafe IMC loop: "
+         "of those, the loop check); refused: a redesign the safety check kept out"])
     status = {}
     for inter in the_plan.interpretations:
         for axis, value in inter.choices:
