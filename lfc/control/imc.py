@@ -60,6 +60,14 @@ identifier is treated as "freeze"; any other error is a bug or a misconfiguratio
 propagates. A misconfigured identifier fails at construction (its own validation, and
 :meth:`lfc.ident.Identifier.check_dimensions` against the IMC's data dimensions).
 
+Simulation paths. Between two re-identifications the IMC law is linear and time-invariant.
+With a :class:`~lfc.sim.compiled.LinearLaw` inner controller (PI, unconstrained MPC or
+Laguerre MPC) and the exact linear plant, :func:`lfc.simulate` runs the loop compiled
+(:class:`lfc.control.imc_compiled.IMCLaw`, ``Trace.metadata["path"] == "compiled"``),
+returning to Python only at each re-identification, which runs the same code
+(:meth:`IMC._reidentify`) as the generic loop; otherwise the generic loop calls
+:meth:`IMC.step` at every sample.
+
 Array convention: the model maps ΔP or ΔPc (n_areas,) to Δf (n_areas,) at the controller's
 sample time.
 """
@@ -75,17 +83,30 @@ import numpy as np
 
 from .._validation import check_positive
 from .._errors import PoorExcitation
-from ..model.system import area_control_error
+from ..model.discretise import zoh
+from ..model.system import area_control_error, frequency_output_matrix
+from ..sim.compiled import LinearController, LinearLaw
 from ..sim.trace import Series
 from .base import Controller, Measurement
+from .imc_compiled import IMCLaw, replay_state
 
 __all__ = ["IMC", "ModelUpdate", "nominal_internal_model", "swing_parameters", "net_power",
-           "MODEL_INPUTS", "MEASUREMENTS"]
+           "filter_gain", "MODEL_INPUTS", "MEASUREMENTS", "SWITCHINGS"]
 
 
 MODEL_INPUTS = ("net_power", "control")
 #: How the internal model's input is measured over each controller sample.
 MEASUREMENTS = ("interval_mean", "sample")
+#: How the filtered disturbance estimate is carried over when the internal model changes.
+SWITCHINGS = ("bumpless", "plain")
+
+
+def filter_gain(filter_time_constant: float, sample_time: float) -> float:
+    """Gain g of the IMC filter F = 1/(λ s + 1) discretised at ``sample_time``:
+    d_F(k) = d_F(k−1) + g (d̂(k) − d_F(k−1)), g = 1 − exp(−Ts/λ); g = 1 (F = 1) for λ = 0."""
+    if filter_time_constant == 0:
+        return 1.0
+    return 1.0 - float(np.exp(-sample_time / filter_time_constant))
 
 
 class ModelUpdate(NamedTuple):
@@ -95,7 +116,7 @@ class ModelUpdate(NamedTuple):
     parameters: np.ndarray
     excitation: float
     frozen: bool
-    decision: str             # "accepted", "frozen" or "unstable"
+    decision: str             # "accepted", "frozen" or "unstable" (model or its IMC loop)
     reason: str | None        # why it was frozen / rejected
     redesign: str | None      # None, "deployed" or "refused: <reason>"
 
@@ -122,9 +143,8 @@ def nominal_internal_model(system, sample_time: float,
         raise ValueError(f"The 'model_input' parameter must be one of {MODEL_INPUTS}. "
                          f"Got {model_input!r} instead.")
     A, Bc, _, _ = system.matrices()
-    C = np.zeros((n, 4 * n))
-    C[np.arange(n), 4 * np.arange(n) + 2] = 1.0
-    return control.c2d(control.ss(A, Bc, C, np.zeros((n, n))), sample_time, method="zoh")
+    Ad, Bd = zoh(A, Bc, sample_time)
+    return control.ss(Ad, Bd, frequency_output_matrix(n), np.zeros((n, n)), sample_time)
 
 
 def net_power(dPm, dPtie):
@@ -156,8 +176,13 @@ def swing_parameters(model: control.StateSpace, physical_only: bool = True):
     return inertia_2h, damping
 
 
-class IMC(Controller):
+class IMC(Controller, LinearController):
     """Internal Model Control wrapper (4.29)-(4.31), optionally adaptive.
+
+    Between two re-identifications the IMC law is linear and time-invariant; when the inner
+    controller has a :class:`~lfc.sim.compiled.LinearLaw` (PI, unconstrained MPC or
+    Laguerre MPC), :func:`lfc.simulate` runs the loop compiled (:meth:`linear_law`,
+    :mod:`lfc.control.imc_compiled`) and returns to Python only to re-identify.
 
     Parameters
     ----------
@@ -191,6 +216,19 @@ class IMC(Controller):
         Scenario 2: called after every accepted new model to rebuild the inner controller;
         returns True when the redesign was deployed, else the reason it was refused (a
         string; False means "unsafe").
+    switching : {"bumpless", "plain"}, default "bumpless"
+        How a new internal model takes over. Both replay the recent inputs through it to
+        set its state (:meth:`_switch_model`). ``"bumpless"`` also re-references the
+        filtered disturbance estimate, d_F ← d_F + ŷ_old − ŷ_new, so that the inner
+        controller's input ŷ + d_F does not jump at the switch (bumpless transfer); with
+        F = 1 the two are the same, since d_F is then d̂ at the next sample. ``"plain"``
+        keeps d_F: with F ≠ 1 the difference of the two models' outputs enters the inner
+        controller as a step, decaying only with λ.
+    loop_check : callable (controller, model) -> str or None, optional
+        Called for every identified model that passed the stability test: None accepts
+        it, a string rejects it with that reason (e.g. the IMC loop it would close, with
+        the current inner controller and filter, is unstable on the nominal plant:
+        :func:`lfc.analysis.imc_loop.imc_loop_radius`). Counted as "unstable".
 
     Attributes
     ----------
@@ -210,7 +248,9 @@ class IMC(Controller):
                  update_period: float = 1.0, warmup: float = 5.0,
                  filter_time_constant: float = 0.0,
                  redesign: Callable[[Controller, control.StateSpace], bool | str] | None = None,
-                 measurement: str = "interval_mean"):
+                 measurement: str = "interval_mean", switching: str = "bumpless",
+                 loop_check: Callable[[Controller, control.StateSpace], str | None]
+                 | None = None):
         if not isinstance(controller, Controller):
             raise TypeError("The 'controller' parameter of IMC must be an lfc Controller. "
                             f"Got {type(controller).__name__} instead.")
@@ -228,6 +268,14 @@ class IMC(Controller):
             raise ValueError(f"The 'measurement' parameter of IMC must be one of {MEASUREMENTS}. "
                              f"Got {measurement!r} instead.")
         self.measurement = measurement
+        if switching not in SWITCHINGS:
+            raise ValueError(f"The 'switching' parameter of IMC must be one of {SWITCHINGS}. "
+                             f"Got {switching!r} instead.")
+        self.switching = switching
+        if loop_check is not None and not callable(loop_check):
+            raise TypeError("The 'loop_check' parameter of IMC must be callable or None. "
+                            f"Got {type(loop_check).__name__} instead.")
+        self.loop_check = loop_check
         self._check_model(model)
         self.initial_model = model
         self.identifier = identifier
@@ -258,11 +306,14 @@ class IMC(Controller):
     def _check_model(self, model):
         if not isinstance(model, control.StateSpace) or not control.isdtime(model, strict=True):
             raise TypeError("The internal model of IMC must be a discrete control.StateSpace.")
-        if model.ninputs != self.n_areas or model.noutputs != self.n_areas:
+        self._check_model_size(model.ninputs, model.noutputs, model.dt)
+
+    def _check_model_size(self, n_inputs: int, n_outputs: int, dt) -> None:
+        if n_inputs != self.n_areas or n_outputs != self.n_areas:
             raise ValueError(f"The internal model of IMC must map {self.n_areas} inputs to "
-                             f"{self.n_areas} outputs; got {model.ninputs} -> {model.noutputs}.")
-        if abs(model.dt - self.sample_time) > 1e-12:
-            raise ValueError(f"The internal model's sample time {model.dt:g} s differs from the "
+                             f"{self.n_areas} outputs; got {n_inputs} -> {n_outputs}.")
+        if dt is True or abs(dt - self.sample_time) > 1e-12:
+            raise ValueError(f"The internal model's sample time {dt:g} s differs from the "
                              f"controller's {self.sample_time:g} s.")
 
     @property
@@ -292,7 +343,8 @@ class IMC(Controller):
         ident = type(self.identifier).__name__ if self.identifier is not None else "fixed model"
         mode = "adaptive controller" if self.redesign else "static controller"
         return (f"IMC[{self.controller.describe()}; model {self.model_input} -> df, {ident}; "
-                f"{mode}; F time constant {self.filter_time_constant:g} s]")
+                f"{mode}; F time constant {self.filter_time_constant:g} s; {self.switching} "
+                f"switching]")
 
     def reset(self) -> None:
         super().reset()
@@ -318,9 +370,7 @@ class IMC(Controller):
 
     # -- the IMC law ------------------------------------------------------------------------
     def _filter_gain(self) -> float:
-        if self.filter_time_constant == 0:
-            return 1.0
-        return 1.0 - np.exp(-self.sample_time / self.filter_time_constant)
+        return filter_gain(self.filter_time_constant, self.sample_time)
 
     def _compute(self, t: float, m: Measurement) -> np.ndarray:
         A, B, C = self.model.A, self.model.B, self.model.C
@@ -350,22 +400,45 @@ class IMC(Controller):
             self._y_hist.append(m.df.copy())
             self._pending += 1
             if self._pending >= self._per_update and t + 1e-9 >= self.warmup:
-                self._reidentify(t)
-                # Only the recent past is used after the first fit (replay, fit window).
-                keep = max(self.replay_samples, self.fit_window) + 1 + lag
+                # with interval means the newest row's input is not complete yet and waits
+                n_rows = len(self._u_hist) - lag
+                self._reidentify(t, np.asarray(self._u_hist[:n_rows]),
+                                 np.asarray(self._y_hist[:n_rows]))
+                keep = self._history_kept()
                 if self._fitted and len(self._u_hist) > keep:
                     del self._u_hist[:-keep], self._y_hist[:-keep]
         self._u_prev = np.array(p, dtype=float)
         self._k += 1
         return u
 
-    def _reidentify(self, t: float) -> None:
-        # Rows pair y[k] with the u[k] applied after it, as the ARX regressor (4.37) expects;
-        # with interval means the newest row's input is not complete yet and waits.
-        lag = self._lag()
-        n_rows = len(self._u_hist) - lag
-        u = np.asarray(self._u_hist[:n_rows])
-        y = np.asarray(self._y_hist[:n_rows])
+    def _history_kept(self) -> int:
+        """Rows of identification data kept once the identifier is fitted: only the recent
+        past is used after the first fit (replay, fit window)."""
+        return max(self.replay_samples, self.fit_window) + 1 + self._lag_samples
+
+    def linear_law(self) -> IMCLaw | None:
+        """The compiled IMC loop (:class:`~lfc.control.imc_compiled.IMCLaw`) when the inner
+        controller's law is a :class:`~lfc.sim.compiled.LinearLaw`, else None.
+
+        Between re-identifications the law is the parallel model, the filter F and the inner
+        linear law on Δf_seen = ŷ + F d̂ (4.29)-(4.31); the compiled loop returns to Python
+        at each re-identification. None for a subclass that changes the law.
+        """
+        if type(self)._compute is not IMC._compute or type(self).applied is not IMC.applied:
+            return None
+        inner = self.controller
+        if not isinstance(inner, LinearController) \
+                or not isinstance(inner.linear_law(), LinearLaw):
+            return None
+        return IMCLaw(self)
+
+    def _reidentify(self, t: float, u: np.ndarray, y: np.ndarray) -> None:
+        """Re-identify at time ``t`` from the rows ``u`` (model inputs) and ``y`` (Δf) kept
+        since the start or the last trim; the last ``self._pending`` rows are new.
+
+        Rows pair y[k] with the u[k] applied after it, as the ARX regressor (4.37) expects.
+        """
+        lag = self._lag_samples
         regressors = np.hstack([u, np.ones((len(u), 1))]) if self.intercept else u
         ident = self.identifier
         start = time.perf_counter()
@@ -390,9 +463,14 @@ class IMC(Controller):
             n = self.n_areas
             # Linearise at the nominal point, where the constant regressor (if any) is 1.
             u0 = np.r_[np.zeros(n), 1.0] if self.intercept else np.zeros(n)
-            new = ident.to_state_space(self.sample_time, y0=np.zeros(n), u0=u0)
-            new = control.ss(new.A, new.B[:, :n], new.C, new.D[:, :n], self.sample_time)
-            reason = self._rejection(new)
+            identified = ident.to_state_space(self.sample_time, y0=np.zeros(n), u0=u0)
+            # the model without the constant input; built as a StateSpace only if deployed
+            mats = (identified.A, identified.B[:, :n], identified.C, identified.D[:, :n])
+            reason = self._rejection(*mats, identified.dt)
+            if reason is None:
+                new = control.ss(*mats, self.sample_time)
+                if self.loop_check is not None:    # the IMC loop it would close
+                    reason = self.loop_check(self.controller, new)
             if reason is None:
                 self._switch_model(new, u, y, lag)
                 self.models_.append((float(t), new))
@@ -419,8 +497,9 @@ class IMC(Controller):
         Returns
         -------
         dict
-            ``"updates"``, ``"accepted"``, ``"frozen"``, ``"unstable"``,
-            ``"redesign_deployed"``, ``"redesign_refused"`` (ints) and
+            ``"updates"``, ``"accepted"``, ``"frozen"``, ``"unstable"`` (the model or
+            the IMC loop it would close), ``"unsafe_loop"`` (of those, refused by the loop
+            check), ``"redesign_deployed"``, ``"redesign_refused"`` (ints) and
             ``"frozen_reasons"``, ``"refused_reasons"`` (Counter of the reason's kind, the
             text before the first colon, e.g. "poor excitation", "unsafe").
         """
@@ -432,6 +511,8 @@ class IMC(Controller):
             "accepted": sum(u.decision == "accepted" for u in ups),
             "frozen": sum(u.decision == "frozen" for u in ups),
             "unstable": sum(u.decision == "unstable" for u in ups),
+            "unsafe_loop": sum(u.decision == "unstable"
+                               and (u.reason or "").startswith("unsafe IMC loop") for u in ups),
             "redesign_deployed": sum(u.redesign == "deployed" for u in ups),
             "redesign_refused": len(refused),
             "frozen_reasons": Counter((u.reason or "unknown").split(":")[0] for u in ups
@@ -452,19 +533,23 @@ class IMC(Controller):
         if np.all(np.isfinite(fit)):
             self.model_fit_.append((t, np.asarray(fit, dtype=float)))
 
-    def _rejection(self, model) -> str | None:
-        """Why an identified model cannot be the internal model, or None when it can."""
+    def _rejection(self, A, B, C, D, dt) -> str | None:
+        """Why the identified model (A, B, C, D) at sample time ``dt`` cannot be the
+        internal model, or None when it can."""
         try:
-            self._check_model(model)
-        except (TypeError, ValueError) as exc:
+            if A.shape[0] != A.shape[1] or B.shape[0] != A.shape[0] \
+                    or C.shape[1] != A.shape[0] or D.shape != (C.shape[0], B.shape[1]):
+                raise ValueError(f"inconsistent matrices A {A.shape}, B {B.shape}, "
+                                 f"C {C.shape}, D {D.shape}")
+            self._check_model_size(B.shape[1], C.shape[0], dt)
+        except ValueError as exc:
             return f"malformed: {exc}"
-        mats = (model.A, model.B, model.C, model.D)
-        if not all(np.all(np.isfinite(M)) for M in mats):
+        if not all(np.all(np.isfinite(M)) for M in (A, B, C, D)):
             return "numerical failure: non-finite model"
         # An unstable internal model would make d̂ grow without bound (IMC needs a stable G).
         # A radius within 1e-9 of 1 is the marginal mode of the interconnected system
         # (Σ ΔPtie is conserved, eigenvalue 1 of the ZOH model), which no input excites.
-        radius = float(np.max(np.abs(np.linalg.eigvals(model.A))))
+        radius = float(np.max(np.abs(np.linalg.eigvals(A))))
         if radius > 1.0 + 1e-9:
             return f"unstable: spectral radius {radius:.6g} > 1"
         return None
@@ -487,8 +572,11 @@ class IMC(Controller):
         # applied yet; with lag (interval means) every row's input has been applied.
         start = max(0, len(u) - 1 - self.replay_samples)
         x = np.linalg.pinv(model.C) @ y[start]
-        for k in range(start, len(u) - 1 + lag):
-            x = model.A @ x + model.B @ u[k]
+        A, B = (np.ascontiguousarray(M, dtype=float) for M in (model.A, model.B))
+        x = replay_state(A, B, x, np.ascontiguousarray(u[start:len(u) - 1 + lag]))
+        if self.switching == "bumpless":
+            # Both states are at the current sample: keep ŷ + d_F continuous.
+            self._d_filtered = self._d_filtered + (self.model.C @ self._x - model.C @ x)
         self.model = model
         self._x = x
 

@@ -102,6 +102,7 @@ def _schema():
         description: str
         primary: str | dict[str, str]
         values: dict[str, Value]
+        vary_alone: bool = True
 
         @model_validator(mode="after")
         def _primary_exists(self):
@@ -140,6 +141,7 @@ def _schema():
         seeds: int = Field(ge=2)
         seeds_per_interpretation: int = Field(ge=2)
         hinge_axes: list[str] = []
+        combinations: list[dict[str, str]] = []
 
     class Fast(_Strict):
         seeds: int = Field(ge=2)
@@ -167,6 +169,16 @@ def _schema():
             for name in self.fast.groups:
                 if name not in self.groups:
                     raise ValueError(f"fast.groups: {name!r} is not one of {sorted(self.groups)}")
+            for j, combo in enumerate(self.sweep.combinations):
+                if len(combo) < 2:
+                    raise ValueError(f"sweep.combinations[{j}] must combine at least 2 axes")
+                for name, value in combo.items():
+                    if name not in self.axes:
+                        raise ValueError(f"sweep.combinations[{j}]: axis {name!r} is not one "
+                                         f"of {sorted(self.axes)}")
+                    if value not in self.axes[name].values:
+                        raise ValueError(f"sweep.combinations[{j}]: {value!r} is not a value "
+                                         f"of axis {name!r}")
             for axis_name, axis in self.axes.items():
                 if isinstance(axis.primary, dict) and set(axis.primary) != set(self.groups):
                     raise ValueError(f"axes.{axis_name}.primary must name a value for every "
@@ -364,20 +376,13 @@ def _interpretations(spec, group, mode) -> list:
             options.append([(axis_name, v) for v in values])
         for combo in itertools.product(*options):
             choices = tuple((a, v) for a, v in combo if v != _primary_value(spec, a, group))
-            if not choices:
-                continue
-            settings, requires = primary, None
-            for a, v in choices:
-                entry = spec["axes"][a]["values"][v]
-                settings = _merge(settings, entry)
-                requires = requires or entry["requires"]
-            settings["_principle"] = "; ".join(spec["axes"][a]["values"][v]["principle"]
-                                              for a, v in choices)
-            name = "; ".join(f"{a}={v}" for a, v in choices)
-            out.append(Interpretation(group, name, choices, seeds(n_primary), requires, settings))
+            if choices:
+                out.append(_combined(spec, group, primary, choices, seeds(n_primary)))
         return out
     for axis_name in axes:
         axis = spec["axes"][axis_name]
+        if not axis["vary_alone"] and not fast:
+            continue                 # without effect at the primary: only in combinations
         for value_name, entry in axis["values"].items():
             if value_name == _primary_value(spec, axis_name, group):
                 continue
@@ -389,7 +394,26 @@ def _interpretations(spec, group, mode) -> list:
             out.append(Interpretation(group, f"{axis_name}={value_name}",
                                       ((axis_name, value_name),), seeds(n),
                                       entry["requires"], settings))
+    if not fast:
+        for combo in spec["sweep"]["combinations"]:
+            choices = tuple((a, v) for a, v in combo.items()
+                            if v != _primary_value(spec, a, group))
+            if len(choices) >= 2:    # else the same as a one-axis interpretation here
+                out.append(_combined(spec, group, primary, choices, seeds(n_other)))
     return out
+
+
+def _combined(spec, group, primary, choices, seeds) -> Interpretation:
+    """The interpretation ``"a=v; b=w"`` of several non-primary axis values at once."""
+    settings, requires = primary, None
+    for a, v in choices:
+        entry = spec["axes"][a]["values"][v]
+        settings = _merge(settings, entry)
+        requires = requires or entry["requires"]
+    settings["_principle"] = "; ".join(spec["axes"][a]["values"][v]["principle"]
+                                      for a, v in choices)
+    return Interpretation(group, "; ".join(f"{a}={v}" for a, v in choices), choices, seeds,
+                          requires, settings)
 
 
 def _canonical(obj) -> str:
@@ -609,6 +633,7 @@ def run_one(run: dict) -> list[tuple[str, int, float]]:
         rows += [("updates", 0, float(counts["updates"])),
                  ("updates_frozen", 0, float(counts["frozen"] + counts["unstable"])),
                  ("updates_unstable", 0, float(counts["unstable"])),
+                 ("updates_unsafe_loop", 0, float(counts["unsafe_loop"])),
                  ("redesigns", 0, float(counts["redesign_deployed"])),
                  ("redesigns_refused", 0, float(counts["redesign_refused"]))]
         rows += [(f"{FREEZE_REASON}{reason}", 0, float(n))
@@ -1078,9 +1103,10 @@ def adaptation_counts(the_plan: Plan, result: SweepResult) -> list[dict]:
     Returns
     -------
     list of dict
-        ``group, interpretation, case, runs, updates, frozen, unstable, redesigns,
-        refused, reasons, diverged``: mean re-identifications, frozen updates (of which
-        rejected as unstable), deployed and refused redesigns per run, the mean count per
+        ``group, interpretation, case, runs, updates, frozen, unstable, unsafe_loop,
+        redesigns, refused, reasons, diverged``: mean re-identifications, frozen updates (of
+        which rejected as unstable, and of those refused by the IMC-loop check), deployed
+        and refused redesigns per run, the mean count per
         run of each freeze reason (dict reason -> float), and the number of runs whose
         closed loop diverged.
     """
@@ -1099,6 +1125,7 @@ def adaptation_counts(the_plan: Plan, result: SweepResult) -> list[dict]:
                         "runs": len(keys), "updates": float(get("updates").mean()),
                         "frozen": float(get("updates_frozen").mean()),
                         "unstable": float(get("updates_unstable").mean()),
+                        "unsafe_loop": float(get("updates_unsafe_loop").mean()),
                         "redesigns": float(get("redesigns").mean()),
                         "refused": float(get("redesigns_refused").mean()),
                         "reasons": {m[len(FREEZE_REASON):]: float(get(m).mean())
@@ -1156,14 +1183,15 @@ def verdict_tables(the_plan: Plan, result: SweepResult, published_dir) -> dict:
          "optimistic end of the paired 95 % interval over the primary seeds)"])
     tables["adaptation.csv"] = (
         ["group", "interpretation", "case", "runs", "updates per run", "frozen per run",
-         "unstable per run", "redesigns per run", "refused per run", "diverged runs",
-         "freeze reasons per run"],
+         "unstable per run", "unsafe IMC loop per run", "redesigns per run",
+         "refused per run", "diverged runs", "freeze reasons per run"],
         [[r["group"], r["interpretation"], r["case"], r["runs"], r["updates"], r["frozen"],
-          r["unstable"], r["redesigns"], r["refused"], r["diverged"],
+          r["unstable"], r["unsafe_loop"], r["redesigns"], r["refused"], r["diverged"],
           "; ".join(f"{k} {v:.1f}" for k, v in r["reasons"].items()) or "-"]
          for r in adaptation_counts(the_plan, result)],
         ["frozen: the identifier judged the data unexciting, failed or gave an unstable model "
-         "(unstable: rejected after the fit); refused: a redesign the safety check kept out"])
+         "(unstable: rejected after the fit, the model or its IMC loop; unsafe IMC loop: "
+         "of those, the loop check); refused: a redesign the safety check kept out"])
     status = {}
     for inter in the_plan.interpretations:
         for axis, value in inter.choices:
