@@ -40,10 +40,12 @@ from __future__ import annotations
 import control
 import numpy as np
 import scipy.linalg
+from numba import njit
 from scipy.optimize import least_squares
 
 from ..model.discretise import zoh
 from ..model.system import PowerSystem
+from ..sim.simulate import one_blas_thread
 from .base import Identifier, _check_int, _check_real, equilibrated_condition
 
 __all__ = ["GreyBoxAreaModel", "AREA_PARAMETERS", "NOISE_MODELS"]
@@ -54,6 +56,64 @@ NOISE_MODELS = ("load", "none")
 #: Per-area physical parameters the grey-box model can identify (fields of lfc.model.Area).
 AREA_PARAMETERS = ("inertia_2h", "damping", "droop", "governor_time_constant",
                    "turbine_time_constant")
+
+
+def _frequency_output(n_areas):
+    """C of Δf = C x for the state order [ΔPg, ΔPm, Δf, ΔPtie] per area (eq. 3.12): row i
+    selects state 4 i + 2. (Local helper; lfc.model.system is to provide the shared one.)"""
+    C = np.zeros((n_areas, 4 * n_areas))
+    C[np.arange(n_areas), 4 * np.arange(n_areas) + 2] = 1.0
+    return C
+
+
+@njit(cache=True, nogil=True)
+def _predictor_responses(F, drive, Bl, w, rows):
+    """Δf responses of the one-step predictor x̂[k+1] = F x̂[k] + drive[k] (compiled).
+
+    Returns out (N, len(rows), n_cols), n_cols = n_x + n n_extra + 1, the rows ``rows``
+    (the Δf states) of the predictor's responses at k = 0 .. N-1: column c < n_x to the
+    unit initial state e_c (C F^k e_c, propagated as the row block C F^k); column
+    n_x + a n_extra + e to a unit load of area a on extra input column e (forcing
+    w[k, e] Bl[:, a]); the last column the forced response to ΔPc and the innovation
+    feedback (``drive = Bc,d ΔPc + K Δf``), from x̂[0] = 0.
+    """
+    n_steps, n_x = drive.shape
+    n = Bl.shape[1]
+    n_out = rows.size
+    n_extra = w.shape[1]
+    n_forced = n * n_extra + 1
+    Z = np.zeros((n_out, n_x))                     # C F^k
+    for r in range(n_out):
+        Z[r, rows[r]] = 1.0
+    Zn = np.empty((n_out, n_x))
+    X = np.zeros((n_x, n_forced))                  # load and forced state responses
+    Xn = np.empty((n_x, n_forced))
+    out = np.empty((n_steps, n_out, n_x + n_forced))
+    for k in range(n_steps):
+        for r in range(n_out):
+            for c in range(n_x):
+                out[k, r, c] = Z[r, c]
+            for c in range(n_forced):
+                out[k, r, n_x + c] = X[rows[r], c]
+        for r in range(n_out):
+            for c in range(n_x):
+                acc = 0.0
+                for j in range(n_x):
+                    acc += Z[r, j] * F[j, c]
+                Zn[r, c] = acc
+        for i in range(n_x):
+            for c in range(n_forced):
+                acc = 0.0
+                for j in range(n_x):
+                    acc += F[i, j] * X[j, c]
+                Xn[i, c] = acc
+            Xn[i, n_forced - 1] += drive[k, i]
+            for a in range(n):
+                for e in range(n_extra):
+                    Xn[i, a * n_extra + e] += w[k, e] * Bl[i, a]
+        X, Xn = Xn, X
+        Z, Zn = Zn, Z
+    return out
 
 
 class GreyBoxAreaModel(Identifier):
@@ -124,6 +184,7 @@ class GreyBoxAreaModel(Identifier):
         self.noise_model = noise_model
         self.parameter_range = parameter_range
         self.measurement_noise_ratio = measurement_noise_ratio
+        self._structure_cache = None       # (key, structure) of _monomial_structure
         self._validate_params()
 
     # ------------------------------------------------------------------ parameters
@@ -173,23 +234,62 @@ class GreyBoxAreaModel(Identifier):
             out[name] = self.system.parameter(name) * np.exp(theta[j * n:(j + 1) * n])
         return out
 
-    def _discrete(self, theta):
-        """(Ad, Bc,d, Bl,d, C) of the system with the parameters θ, exact ZOH (4.2)-(4.3)."""
+    def _physical_matrices(self, theta):
+        """[A | Bc | Bl] (4n, 6n) of (3.12) for θ, built by the system (exact reference)."""
         values = self._values(theta)
         system = self.system.with_areas(**{k: list(v) for k, v in values.items()})
-        A, Bc, Bl, _ = system.matrices()
-        n = self.system.n_areas
-        Ad, Bd = zoh(A, np.hstack([Bc, Bl]), float(self.sample_time))
-        C = np.zeros((n, 4 * n))
-        C[np.arange(n), 4 * np.arange(n) + 2] = 1.0
-        return Ad, Bd[:, :n], Bd[:, n:], C
+        return np.hstack(system.matrices()[:3])
 
-    def _gain(self, theta):
-        """Predictor gain K at θ: steady-state Kalman gain of the load noise, or 0."""
+    def _monomial_structure(self):
+        """``(M0, E)`` with [A | Bc | Bl](θ) = M0 ∘ exp(Σ_j θ_j E_j), or None.
+
+        Every entry of (3.10)-(3.17) is a product of powers of the area parameters (e.g.
+        −1/(R Tg), −D/(2H)), so in θ = log(p / p_nominal) it is M0 exp(E θ) with integer
+        exponents. E_j is read off the system at θ = e_j; the structure is checked against
+        the system at a second point and None is returned if it does not reproduce it
+        (then every evaluation builds the system). Computed once per system and parameter
+        set: building the validated system costs more than the rest of a residual.
+        """
+        key = (id(self.system), tuple(self.parameters))
+        cached = self._structure_cache
+        if cached is not None and cached[0] == key:
+            return cached[1]
+        n_theta = len(key[1]) * self.system.n_areas
+        M0 = self._physical_matrices(np.zeros(n_theta))
+        nonzero = M0 != 0.0
+        E = np.zeros((n_theta,) + M0.shape)
+        for j in range(n_theta):
+            Mj = self._physical_matrices(np.eye(n_theta)[j])
+            E[j][nonzero] = np.log(np.abs(Mj[nonzero] / M0[nonzero]))
+        E = np.round(E, 9)
+        probe = 0.3 * np.cos(np.arange(n_theta) + 1.0)        # a generic point
+        exact = self._physical_matrices(probe)
+        structure = (M0, E)
+        if not np.allclose(M0 * np.exp(np.tensordot(probe, E, axes=1)), exact,
+                           rtol=1e-12, atol=0.0):
+            structure = None
+        self._structure_cache = (key, structure)
+        return structure
+
+    def _discrete(self, theta):
+        """(Ad, Bc,d, Bl,d, C) of the system with the parameters θ, exact ZOH (4.2)-(4.3)."""
+        structure = self._monomial_structure()
+        if structure is None:
+            M = self._physical_matrices(theta)
+        else:
+            M0, E = structure
+            M = M0 * np.exp(np.tensordot(theta, E, axes=1))
+        n = self.system.n_areas
+        Ad, Bd = zoh(M[:, :4 * n], M[:, 4 * n:], float(self.sample_time))
+        return Ad, Bd[:, :n], Bd[:, n:], _frequency_output(n)
+
+    def _gain(self, theta, matrices=None):
+        """Predictor gain K at θ: steady-state Kalman gain of the load noise, or 0
+        (``matrices``: ``_discrete(theta)`` if already at hand)."""
         n = self.system.n_areas
         if self.noise_model == "none":
             return np.zeros((4 * n, n))
-        Ad, _, Bl, C = self._discrete(theta)
+        Ad, _, Bl, C = self._discrete(theta) if matrices is None else matrices
         # Q + 1e-12 I: the marginal tie-sum mode is not excited by the load (stabilisability).
         Q = Bl @ Bl.T + 1e-12 * np.eye(4 * n)
         R = float(self.measurement_noise_ratio) * np.eye(n)
@@ -199,38 +299,29 @@ class GreyBoxAreaModel(Identifier):
             return np.zeros((4 * n, n))   # no stabilising solution: output error at this θ
         return Ad @ P @ C.T @ np.linalg.inv(C @ P @ C.T + R)
 
-    def _responses(self, theta, u, y, K):
+    def _responses(self, theta, u, y, K, matrices=None):
         """Forced response to ΔPc and the basis responses to x0 and the loads.
 
         Returns ``(y_forced (N, n), basis (N n, n_linear))``: the predictor output is
         y_forced + basis @ [x0; vec(L)] (vec row-major over (area, extra column)).
+        ``matrices``: ``_discrete(theta)`` if already at hand.
         """
-        Ad, Bc, Bl, C = self._discrete(theta)
-        F = Ad - K @ C                                   # predictor dynamics
+        Ad, Bc, Bl, C = self._discrete(theta) if matrices is None else matrices
         n = self.system.n_areas
-        n_x = 4 * n
         uc, w = u[:, :n], u[:, n:]
-        n_extra = w.shape[1]
-        N = u.shape[0]
-        n_cols = n_x + n * n_extra + 1
-        X = np.zeros((n_x, n_cols))
-        X[:, :n_x] = np.eye(n_x)                         # state responses to x0 unit vectors
-        forcing = np.zeros((N, n_x, n_cols))
-        forcing[:, :, -1] = uc @ Bc.T + y @ K.T          # ΔPc and innovation forcing
-        for e in range(n_extra):                         # load of area i on column e
-            forcing[:, :, n_x + e::n_extra][:, :, :n] = w[:, e, None, None] * Bl[None, :, :]
-        out = np.empty((N, n, n_cols))
+        drive = uc @ Bc.T + y @ K.T                      # ΔPc and innovation forcing
         rows = 4 * np.arange(n) + 2                      # C selects the Δf states
-        for k in range(N):
-            out[k] = X[rows]
-            X = F @ X + forcing[k]
+        out = _predictor_responses(np.ascontiguousarray(Ad - K @ C),
+                                   np.ascontiguousarray(drive), np.ascontiguousarray(Bl),
+                                   np.ascontiguousarray(w, dtype=float), rows)
+        N, n_cols = u.shape[0], out.shape[2]
         y_forced = out[:, :, -1]
         basis = out[:, :, :-1].reshape(N * n, n_cols - 1)
         return y_forced, basis
 
-    def _projected(self, theta, u, y, K):
+    def _projected(self, theta, u, y, K, matrices=None):
         """Residual after eliminating x0 and L by linear least squares, and the solution."""
-        y_forced, basis = self._responses(theta, u, y, K)
+        y_forced, basis = self._responses(theta, u, y, K, matrices)
         target = (y - y_forced).reshape(-1)
         # Equilibrate the columns: x0 and L have very different scales.
         scale = np.linalg.norm(basis, axis=0)
@@ -239,8 +330,9 @@ class GreyBoxAreaModel(Identifier):
         coef = coef / scale
         return target - basis @ coef, coef
 
-    def _optimise(self, theta0, u, y, max_nfev):
-        K = self._gain(theta0)
+    def _optimise(self, theta0, u, y, max_nfev, K=None):
+        """Bounded Levenberg-Marquardt from θ0 with K held (``K``: the gain at θ0 if known)."""
+        K = self._gain(theta0) if K is None else K
 
         def fun(th):
             return self._projected(th, u, y, K)[0]
@@ -256,9 +348,10 @@ class GreyBoxAreaModel(Identifier):
 
     def _store(self, theta, u, y, residual, jac, K):
         n = self.system.n_areas
-        _, coef = self._projected(theta, u, y, K)
-        self.K_ = self._gain(theta)
-        Ad, Bc, Bl, C = self._discrete(theta)
+        matrices = self._discrete(theta)
+        _, coef = self._projected(theta, u, y, K, matrices)
+        self.K_ = self._gain(theta, matrices)
+        Ad, Bc, Bl, C = matrices
         n_extra = u.shape[1] - n
         self.theta_ = theta.copy()
         self.x0_ = coef[:4 * n].copy()
@@ -295,6 +388,11 @@ class GreyBoxAreaModel(Identifier):
 
     # ------------------------------------------------------------------ fit / update
     def _fit(self, u, y):
+        # One BLAS thread: the matrices are a few dozen rows, where threads only contend.
+        with one_blas_thread():
+            self._fit_batch(u, y)
+
+    def _fit_batch(self, u, y):
         theta = np.zeros(len(tuple(self.parameters)) * self.system.n_areas)
         jac = None
         for _ in range(2):     # relaxation: K at the start of each round
@@ -310,10 +408,15 @@ class GreyBoxAreaModel(Identifier):
         self._u_buf, self._y_buf = self._trim(u, y)
 
     def _update(self, u_new, y_new):
+        with one_blas_thread():
+            return self._update_window(u_new, y_new)
+
+    def _update_window(self, u_new, y_new):
         self._u_buf, self._y_buf = self._trim(
             np.vstack([self._u_buf, u_new]), np.vstack([self._y_buf, y_new]))
         u, y = self._u_buf, self._y_buf
-        theta, residual, jac, K = self._optimise(self.theta_, u, y, int(self.max_nfev_update))
+        theta, residual, jac, K = self._optimise(self.theta_, u, y, int(self.max_nfev_update),
+                                                 self.K_)     # K_ is the gain at theta_
         if jac is None:
             jac = self._jacobian(theta, u, y, K)
         cond = equilibrated_condition(jac)   # identifiability on the data the fit uses
