@@ -426,6 +426,92 @@ class GreyBoxAreaModel(Identifier):
         self._store(theta, u, y, residual, jac, K)
         return self._adapted(cond)
 
+    # ------------------------------------------------------------------ information
+    def cramer_rao_bound(self, u, y, theta=None):
+        """Cramér-Rao bound of the log-parameters θ = log(p / p_nominal) from these data.
+
+        The asymptotic covariance of any unbiased estimator of θ (Ljung 1999, Sec. 9.3):
+        the inverse Fisher information of the prediction errors ε[k](θ) of the predictor
+        (module docstring) with Gaussian innovations of covariance Λ,
+
+            M(θ) = Σ_k ψ_k^T Λ^-1 ψ_k,    ψ_k = ∂ε[k] / ∂θ,    Cov θ̂ >= M^-1,
+
+        evaluated at ``theta`` with the gain K(θ) of the noise model (so ψ includes its
+        dependence on θ) and after the variable projection of x0 and the loads (which
+        makes M the information left once those nuisance parameters are estimated too). ψ is
+        a central difference (step 1e-5); Λ is the sample covariance of ε at ``theta``.
+        It is the bound of the model set when the noise model is the true one (the load
+        noise of ``noise_model="load"``, white and held over each sample).
+
+        Parameters
+        ----------
+        u : array_like (n_steps, n_inputs)
+            As :meth:`fit` (ΔPc, then the constant load regressors).
+        y : array_like (n_steps, n_outputs)
+        theta : array_like (n_parameters,) or None
+            The point, in the order of :attr:`theta_` (parameter-major, then area);
+            ``None``: θ = 0, the parameters of ``system`` (e.g. the true plant).
+
+        Returns
+        -------
+        ndarray (n_parameters, n_parameters)
+            The bound on the covariance of θ̂ (std of θ_j ≈ relative std of p_j).
+
+        Raises
+        ------
+        ValueError
+            Bad data or ``theta``; the prediction errors have a singular covariance
+            (noise-free data); or the Fisher information is singular (a parameter has no
+            effect on the predictions of these data: not identifiable at any length).
+        """
+        owner = f"{self._name()}.cramer_rao_bound"
+        self._validate_params()
+        u, y = self._check_data(u, y, min_steps=1)
+        n = self.system.n_areas
+        n_theta = len(tuple(self.parameters)) * n
+        if y.shape[1] != n or u.shape[1] < n:
+            raise ValueError(f"The 'u' and 'y' parameters of {owner} must have at least {n} "
+                             f"input and {n} output columns. Got {u.shape[1]} and "
+                             f"{y.shape[1]} instead.")
+        if u.shape[0] < self._min_steps(u.shape[1], y.shape[1]):
+            raise ValueError(f"The 'y' parameter of {owner} must have at least "
+                             f"{self._min_steps(u.shape[1], y.shape[1])} samples. Got "
+                             f"{u.shape[0]} instead.")
+        theta = np.zeros(n_theta) if theta is None else np.asarray(theta, dtype=float)
+        if theta.shape != (n_theta,) or not np.all(np.isfinite(theta)):
+            raise ValueError(f"The 'theta' parameter of {owner} must be {n_theta} finite "
+                             f"log-parameters. Got shape {theta.shape} instead.")
+        with one_blas_thread():
+            def residual(th):
+                matrices = self._discrete(th)
+                return self._projected(th, u, y, self._gain(th, matrices), matrices)[0]
+
+            e = residual(theta).reshape(-1, n)
+            h = 1e-5
+            psi = np.empty((e.shape[0], n, n_theta))
+            for j in range(n_theta):
+                step = np.zeros(n_theta)
+                step[j] = h
+                psi[:, :, j] = ((residual(theta + step) - residual(theta - step))
+                                / (2 * h)).reshape(-1, n)
+            lam = e.T @ e / e.shape[0]
+            scale = max(float(np.mean(y ** 2)), np.finfo(float).tiny)
+            lam_eig = np.linalg.eigvalsh(lam)
+            if not np.all(np.isfinite(lam_eig)) or lam_eig[0] <= 1e-20 * scale:
+                raise ValueError(f"{owner}: the prediction errors at 'theta' have a singular "
+                                 f"covariance (smallest eigenvalue {lam_eig[0]:.1e}): the data "
+                                 f"carry no innovation noise, so there is no bound to compute.")
+            white = np.linalg.cholesky(lam)                 # Λ = L L^T, whiten by L^-1
+            psi_w = np.linalg.solve(white, psi.transpose(1, 0, 2).reshape(n, -1))
+            psi_w = psi_w.reshape(n, e.shape[0], n_theta).transpose(1, 0, 2).reshape(-1, n_theta)
+            information = psi_w.T @ psi_w
+            eig = np.linalg.eigvalsh(information)
+        if not np.all(np.isfinite(eig)) or eig[0] <= 1e-12 * eig[-1]:
+            raise ValueError(f"{owner}: the Fisher information of these data is singular "
+                             f"(eigenvalue ratio {eig[0] / eig[-1]:.1e}): a parameter has no "
+                             f"effect on the predictions and no run length identifies it.")
+        return np.linalg.inv(information)
+
     # ------------------------------------------------------------------ predictor API
     def predict(self, u, y):
         """One-step-ahead predictions ŷ[k+1|k] of the predictor (module docstring), run

@@ -16,10 +16,11 @@ import control
 import matplotlib.pyplot as plt
 import numpy as np
 
-from ..analysis.model_error import identification_data, model_error_series, step_response_error
+from ..analysis.model_error import (identification_data, model_error_series, step_response_error,
+                                    step_responses)
 from ..analysis.stats import mean_interval
 from ..control.imc import IMC, nominal_internal_model, swing_parameters
-from ..ident import GreyBoxAreaModel, LeastSquares
+from ..ident import AREA_PARAMETERS, GreyBoxAreaModel, LeastSquares
 from .artefacts import format_interval as fmt_iv
 from .build import build_controller, build_imc
 from .runs import case_plant, run_case
@@ -27,8 +28,10 @@ from .runs import case_plant, run_case
 __all__ = ["AdaptationRun", "model_inputs", "true_models", "adaptation_runs",
            "adaptation_count_rows", "model_error_figure", "unit_filter_rows",
            "earliest_updates", "peak_timing_rows", "swing_parameter_rows",
-           "grey_box_identifiability", "ADAPTATION_HEADER", "UNIT_FILTER_HEADER",
-           "PEAK_TIMING_HEADER", "SWING_PARAMETER_HEADER", "grey_box_header"]
+           "grey_box_identifiability", "GreyBoxIdentifiability", "step_response_sensitivity",
+           "bound_model_error", "grey_box_parameter_bound_rows", "ADAPTATION_HEADER",
+           "UNIT_FILTER_HEADER", "PEAK_TIMING_HEADER", "SWING_PARAMETER_HEADER",
+           "GREY_BOX_BOUND_HEADER", "grey_box_header"]
 
 ADAPTATION_HEADER = ["case", "identifier", "scenario", "updates", "accepted", "frozen",
                      "frozen because", "unstable", "redesign deployed", "redesign refused",
@@ -256,44 +259,161 @@ def swing_parameter_rows(study, system, controller_name: str, case: str, seeds, 
 def grey_box_header(reference: float) -> list:
     """Header of :func:`grey_box_identifiability` (the last column names the reference)."""
     return ["run length [s]", "samples (3 outputs each)", "physical parameters",
-            "with x0 and loads", "sensitivity condition", "error to true plant",
-            f"below {reference:.4f}"]
+            "with x0 and loads", "sensitivity condition", "error to true plant [seed mean]",
+            "seed range", "Cramér-Rao error", f"below {reference:.4f}"]
+
+
+#: Header of :func:`grey_box_parameter_bound_rows`.
+GREY_BOX_BOUND_HEADER = ["parameter", "relative std (areas 1, 2, 3)",
+                         "model error from it alone", "length for 10 % std [s]"]
+
+
+def step_response_sensitivity(system, parameters, sample_time: float, horizon: float):
+    """∂S/∂θ of the ΔPc -> Δf step responses S (:func:`~lfc.analysis.model_error.step_responses`
+    over ``horizon``) to the log-parameters θ = log(p / p_system), in the order of
+    :attr:`lfc.ident.GreyBoxAreaModel.theta_` (parameter-major, then area), by central
+    differences (step 1e-5). Returns ``(G (S.size, n_θ), ||S||_F)``."""
+    n_steps = max(int(round(horizon / sample_time)), 1)
+    s0 = step_responses(nominal_internal_model(system, sample_time, "control"), n_steps)
+    columns = []
+    for name in parameters:
+        for area in range(system.n_areas):
+            diff = []
+            for h in (1e-5, -1e-5):
+                p = system.parameter(name)
+                p[area] *= np.exp(h)
+                model = nominal_internal_model(system.with_areas(**{name: list(p)}),
+                                               sample_time, "control")
+                diff.append(step_responses(model, n_steps))
+            columns.append(((diff[0] - diff[1]) / 2e-5).ravel())
+    return np.array(columns).T, float(np.linalg.norm(s0))
+
+
+def bound_model_error(covariance, sensitivity, norm: float) -> float:
+    """Root-mean-square relative step-response error of a model whose log-parameters have
+    ``covariance`` (first order): sqrt(tr(G Σ G^T)) / ||S||, with (G, ||S||) from
+    :func:`step_response_sensitivity`. With the Cramér-Rao bound as Σ, the smallest error an
+    unbiased estimator can have on average."""
+    return float(np.sqrt(np.trace(sensitivity @ covariance @ sensitivity.T)) / norm)
+
+
+@dataclass
+class GreyBoxIdentifiability:
+    """The grey-box identifiability study on one case (:func:`grey_box_identifiability`).
+
+    Attributes
+    ----------
+    reference : float
+        The nominal model's error to the mismatch case's plant.
+    rows : list
+        Rows of :func:`grey_box_header`, one per run length, then the extrapolated length
+        at which the bound reaches the reference.
+    bounds : dict of float to float
+        Cramér-Rao rms model error per run length [s] (seed 0).
+    covariance : ndarray
+        The Cramér-Rao bound of θ at the longest length.
+    longest : float
+        That length [s].
+    sensitivity, norm : ndarray, float
+        :func:`step_response_sensitivity` of the true plant.
+    needed_length : float
+        The run length at which the bound reaches the reference, extrapolated from the
+        longest length by the 1/sqrt(T) law of the Fisher information (linear in T).
+    """
+
+    reference: float
+    rows: list
+    bounds: dict
+    covariance: np.ndarray
+    longest: float
+    sensitivity: np.ndarray
+    norm: float
+    needed_length: float
 
 
 def grey_box_identifiability(study, system, controller_name: str, case: str,
-                             mismatch_case: str, lengths, horizon: float,
-                             max_nfev: int = 40):
+                             mismatch_case: str, lengths, horizon: float, *, seeds=(0,),
+                             bound_lengths=(), max_nfev: int = 40) -> GreyBoxIdentifiability:
     """The grey-box ΔPc model fitted in one batch on the first T seconds (each of
-    ``lengths``) of one long run of ``case`` (seed 0), scored against the true plant.
+    ``lengths``) of one long run of ``case`` per seed, scored against the true plant, and
+    the Cramér-Rao bound of any unbiased estimator on the same data (seed 0), also at the
+    longer ``bound_lengths`` where no fit is made.
 
-    The reference level is the nominal model's error to the plant of ``mismatch_case``:
-    the accuracy an identified model needs to tell that mismatch apart.
+    The reference level is the nominal model's error to the plant of ``mismatch_case``: the
+    accuracy an identified model needs to tell that mismatch apart. The bound
+    (:meth:`lfc.ident.GreyBoxAreaModel.cramer_rao_bound` at the true parameters, mapped to
+    the model error by :func:`bound_model_error`) says how long a run any unbiased
+    estimator needs; the fitted model is bounded (a factor ``parameter_range`` around the
+    nominal values), so it may lie below the bound while a parameter sits on its bound.
 
     Returns
     -------
-    reference : float
-    rows : list
-        [length, samples, physical parameters, with x0 and loads, sensitivity condition
-        (``excitation_``), error to the true plant, below the reference].
+    GreyBoxIdentifiability
     """
     sample_time = study.controller(controller_name).sample_time
     n = system.n_areas
     truth = true_models(study, system, [case, mismatch_case], sample_time)
-    long = run_case(study, system, case, build_controller(system, study, controller_name),
-                    seed=0, t_end=max(lengths))
-    u, y = identification_data(long, sample_time, model_input="control")
+    plant = case_plant(system, study.case(case))
     reference = step_response_error(nominal_internal_model(system, sample_time, "control"),
                                     truth[mismatch_case, "control"], horizon)
-    n_physical = 5 * n                                  # 2H, D, R, Tg, Tt per area
-    n_nuisance = 4 * n + n                              # initial state (4 per area), loads
-    rows = []
-    for length in lengths:
+    seeds = list(seeds)
+    lengths = sorted(float(x) for x in lengths)
+    all_lengths = sorted(set(lengths) | {float(x) for x in bound_lengths})
+    data = {}
+    for seed in seeds:
+        run = run_case(study, system, case, build_controller(system, study, controller_name),
+                       seed=seed, t_end=max(all_lengths) if seed == seeds[0] else max(lengths))
+        data[seed] = identification_data(run, sample_time, model_input="control")
+    # The bound at the true plant: an identifier whose nominal system is the true one.
+    at_truth = GreyBoxAreaModel(system=plant, sample_time=sample_time)
+    sensitivity, norm = step_response_sensitivity(plant, AREA_PARAMETERS, sample_time, horizon)
+    n_physical = len(AREA_PARAMETERS) * n                   # 2H, D, R, Tg, Tt per area
+    n_nuisance = 4 * n + n                                  # initial state (4 per area), loads
+    rows, bounds, covariance = [], {}, None
+    for length in all_lengths:
         k = int(round(length / sample_time)) + 1
-        grey = GreyBoxAreaModel(system=system, sample_time=sample_time,
-                                max_nfev=max_nfev).fit(u[:k], y[:k])
-        err = step_response_error(grey.to_state_space(sample_time), truth[case, "control"],
-                                  horizon)
-        rows.append([format(length, ".0f"), k, n_physical, n_physical + n_nuisance,
-                     format(grey.excitation_, ".3g"), format(err, ".4f"),
-                     "yes" if err < reference else "no"])
-    return reference, rows
+        u0, y0 = data[seeds[0]]
+        covariance = at_truth.cramer_rao_bound(u0[:k], y0[:k])
+        bounds[length] = bound_model_error(covariance, sensitivity, norm)
+        errors, condition = [], "-"
+        if length in lengths:
+            for seed in seeds:
+                u, y = data[seed]
+                grey = GreyBoxAreaModel(system=system, sample_time=sample_time,
+                                        max_nfev=max_nfev).fit(u[:k], y[:k])
+                errors.append(step_response_error(grey.to_state_space(sample_time),
+                                                  truth[case, "control"], horizon))
+                if seed == seeds[0]:
+                    condition = format(grey.excitation_, ".3g")
+        mean = float(np.mean(errors)) if errors else None
+        rows.append([format(length, ".0f"), k, n_physical, n_physical + n_nuisance, condition,
+                     format(mean, ".4f") if errors else "-",
+                     f"{min(errors):.4f}-{max(errors):.4f}" if errors else "-",
+                     format(bounds[length], ".4f"),
+                     ("yes" if mean < reference else "no") if errors else "-"])
+    longest = all_lengths[-1]
+    needed = longest * (bounds[longest] / reference) ** 2
+    # The length at which the bound reaches the reference (extrapolated, no data): last row.
+    rows.append([f"{needed:.3g} (extrapolated)", int(round(needed / sample_time)) + 1,
+                 n_physical, n_physical + n_nuisance, "-", "-", "-", format(reference, ".4f"),
+                 "bound"])
+    return GreyBoxIdentifiability(reference, rows, bounds, covariance, longest, sensitivity,
+                                  norm, needed)
+
+
+def grey_box_parameter_bound_rows(result: GreyBoxIdentifiability) -> list:
+    """Rows of :data:`GREY_BOX_BOUND_HEADER`: per physical parameter the Cramér-Rao relative
+    std at the longest length of ``result`` in every area, the rms model error its own
+    uncertainty causes (:func:`bound_model_error` of its diagonal block; the blocks are
+    correlated, so they do not add up to the total), and the run length at which its
+    largest relative std falls to 10 % (std ∝ 1/sqrt(T))."""
+    n = result.covariance.shape[0] // len(AREA_PARAMETERS)
+    G, norm, cov = result.sensitivity, result.norm, result.covariance
+    rows = []
+    for j, name in enumerate(AREA_PARAMETERS):
+        block = slice(j * n, (j + 1) * n)
+        std = np.sqrt(np.diag(cov)[block])
+        alone = bound_model_error(cov[block, block], G[:, block], norm)
+        rows.append([name, ", ".join(f"{100 * v:.1f} %" for v in std), format(alone, ".4f"),
+                     format(result.longest * (np.max(std) / 0.10) ** 2, ".3g")])
+    return rows

@@ -617,6 +617,11 @@ class AdaptationParameters(Ch4Parameters):
     identifiability_lengths: Annotated[list[Annotated[float, Field(gt=5, le=1e4,
                                                                    allow_inf_nan=False)]],
                                        Field(min_length=1)]
+    # Seeds of the grey-box fits, and the longer run lengths at which only its Cramér-Rao
+    # bound (no fit) is computed.
+    identifiability_seeds: Annotated[int, Field(ge=1, le=MAX_SEEDS)] = 3
+    bound_lengths: Annotated[list[Annotated[float, Field(gt=5, le=1e5, allow_inf_nan=False)]],
+                             Field(min_length=1)] = [1800.0]
 
     def identifiers_used(self) -> list:
         return [("identifier_names", name) for name in self.identifier_names]
