@@ -32,7 +32,16 @@ Excitation (identifiability) is judged on the data the fit uses by the condition
 the column-equilibrated Jacobian ∂Δf̂/∂θ at the estimate, the sensitivity matrix whose rank
 decides whether the physical parameters are identifiable from these samples
 (:func:`~lfc.ident.base.equilibrated_condition`); ``parameter_std_`` are the asymptotic
-standard errors σ̂ sqrt(diag (J^T J)^-1).
+standard errors σ̂ sqrt(diag (J^T J)^-1). How well the parameters *can* be known from some
+data, by any unbiased estimator, is :meth:`GreyBoxAreaModel.cramer_rao_bound` (the inverse
+Fisher information of the prediction errors at a given θ).
+
+Cost: a residual evaluation is one matrix exponential (the ZOH), the predictor recursion
+over the samples in compiled code (numba, cached on disk) and one linear least-squares
+solve; the Jacobian is by forward differences (scipy). The physical matrices of (3.12) are
+products of powers of the area parameters, so in θ they are M0 ∘ exp(E θ); that structure is
+read off the system once (and checked against it) instead of building a validated system
+per evaluation.
 """
 
 from __future__ import annotations
@@ -67,6 +76,17 @@ def _frequency_output(n_areas):
 
 
 @njit(cache=True, nogil=True)
+def _product_into(left, right, out):
+    """out = left @ right for small matrices (compiled; no BLAS call per sample)."""
+    for i in range(left.shape[0]):
+        for c in range(right.shape[1]):
+            acc = 0.0
+            for j in range(left.shape[1]):
+                acc += left[i, j] * right[j, c]
+            out[i, c] = acc
+
+
+@njit(cache=True, nogil=True)
 def _predictor_responses(F, drive, Bl, w, rows):
     """Δf responses of the one-step predictor x̂[k+1] = F x̂[k] + drive[k] (compiled).
 
@@ -95,18 +115,9 @@ def _predictor_responses(F, drive, Bl, w, rows):
                 out[k, r, c] = Z[r, c]
             for c in range(n_forced):
                 out[k, r, n_x + c] = X[rows[r], c]
-        for r in range(n_out):
-            for c in range(n_x):
-                acc = 0.0
-                for j in range(n_x):
-                    acc += Z[r, j] * F[j, c]
-                Zn[r, c] = acc
+        _product_into(Z, F, Zn)
+        _product_into(F, X, Xn)
         for i in range(n_x):
-            for c in range(n_forced):
-                acc = 0.0
-                for j in range(n_x):
-                    acc += F[i, j] * X[j, c]
-                Xn[i, c] = acc
             Xn[i, n_forced - 1] += drive[k, i]
             for a in range(n):
                 for e in range(n_extra):

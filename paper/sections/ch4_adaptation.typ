@@ -52,19 +52,37 @@ one of its redesigns is refused.
 
 *Case I.* The load noise is an unmeasured input, and the data are closed-loop. Most
 first-order models are unstable (rejected). The few accepted ones are more than 100 % away
-from the true swing map. The grey-box model is accepted at every update, but its error stays
-at 10-22 % over the run lengths tried. Its 15 physical parameters are locally identifiable:
-the condition number of the equilibrated sensitivity matrix is about 10, for 100-1200
-samples of three outputs. The load noise, however, dominates what 30-120 s of data can
-tell. The table below shows that the grey-box error did not fall below the 1.5 % reference
-within 120 s (the nominal model's error under the case-III mismatch, the accuracy needed to
-tell that mismatch apart).
+from the true swing map. The grey-box model is accepted at every update. Fitted in one
+batch on the first T seconds of case-I runs (mean over three seeds), its error to the true
+plant falls with the run length, from 0.18 at 30 s to 0.05 at 600 s (grey-box table). It
+stays above the 1.5 % reference at every length we fit (the nominal model's error under the
+case-III mismatch, the accuracy needed to tell that mismatch apart). The estimator is not
+the cause. The data are exactly the discrete model driven by the true load, and at the true
+parameters the predictor's errors are white with the covariance of the uniform load noise
+(both tested). The model set contains the truth, and the noise model is the true one. What
+limits the fit is the information in the data. The Cramér-Rao bound at the true plant says
+how well _any_ unbiased estimator can do on the same data. Mapped to the model error, it is
+0.20 at 30 s, 0.08 at 600 s and 0.037 at 3600 s. It falls as 1/sqrt(T) and reaches the
+reference only after about 2.2 × 10#super[4] s, six hours of closed-loop data, or
+2.2 × 10#super[5] samples of three outputs for 15 physical parameters (and 15
+nuisance ones: the initial state and the loads). The bounded fit lies somewhat below the
+bound, because its box of a factor 3 around the nominal values keeps D from wandering. The
+parameter table shows what limits the model: after an hour, 2H is known to 1-2 %, D not at
+all (its relative std is 60-90 %), and the droop R (6-8 %) causes most of the model error. The
+15 parameters are locally identifiable: the condition number of the equilibrated sensitivity
+matrix stays near 10. They are just weakly informed: the ±0.1 pu load noise is the only
+excitation of the loop.
+
+#text(size: 7pt)[
+#csv-table("/paper/generated/ch4_adaptation/tables/grey_box_identifiability_case_I.csv",
+  caption: [Case I: the grey-box ΔPc model fitted on the first T seconds (mean and range over three seeds), against the Cramér-Rao bound of any unbiased estimator (rms relative step-response error, seed-0 data; beyond 600 s the bound alone). The last row is the length at which the bound reaches the reference, extrapolated as 1/sqrt(T).])
+]
 
 #grid(columns: 2, gutter: 1em,
   csv-table("/paper/generated/ch4_adaptation/tables/swing_parameters_case_I.csv",
     caption: [Case I: 2H and D from the first-order net-power model (4.32), LS on 30 s per seed, mean [95 % CI] over seeds.]),
-  csv-table("/paper/generated/ch4_adaptation/tables/grey_box_identifiability_case_I.csv",
-    caption: [Case I: the grey-box ΔPc model fitted on the first T seconds (parameters against samples).]),
+  csv-table("/paper/generated/ch4_adaptation/tables/grey_box_parameter_bound_case_I.csv",
+    caption: [Case I: the Cramér-Rao bound of each grey-box parameter after the longest run (relative std), the model error its uncertainty alone causes, and the run length for a 10 % std.]),
 )
 
 *2H and D.* With interval means the first-order model gives 2H within a few per cent of the
