@@ -452,7 +452,11 @@ class GreyBoxAreaModel(Identifier):
         makes M the information left once those nuisance parameters are estimated too). ψ is
         a central difference (step 1e-5); Λ is the sample covariance of ε at ``theta``.
         It is the bound of the model set when the noise model is the true one (the load
-        noise of ``noise_model="load"``, white and held over each sample).
+        noise of ``noise_model="load"``, white and held over each sample) and the
+        innovations are Gaussian; for other innovations (e.g. the uniform load noise of
+        Sec. 4.5) it is the asymptotic covariance of the quadratic prediction-error
+        estimate with the true predictor (Ljung 1999, Theorem 9.1), which an estimator
+        using the noise's own density could beat.
 
         Parameters
         ----------

@@ -336,14 +336,15 @@ def grey_box_identifiability(study, system, controller_name: str, case: str,
                              bound_lengths=(), max_nfev: int = 40) -> GreyBoxIdentifiability:
     """The grey-box ΔPc model fitted in one batch on the first T seconds (each of
     ``lengths``) of one long run of ``case`` per seed, scored against the true plant, and
-    the Cramér-Rao bound of any unbiased estimator on the same data (seed 0), also at the
+    the Cramér-Rao bound (Gaussian innovations) on the same data (seed 0), also at the
     longer ``bound_lengths`` where no fit is made.
 
     The reference level is the nominal model's error to the plant of ``mismatch_case``: the
     accuracy an identified model needs to tell that mismatch apart. The bound
     (:meth:`lfc.ident.GreyBoxAreaModel.cramer_rao_bound` at the true parameters, mapped to
-    the model error by :func:`bound_model_error`) says how long a run any unbiased
-    estimator needs; the fitted model is bounded (a factor ``parameter_range`` around the
+    the model error by :func:`bound_model_error`) says how long a run an unbiased
+    estimator needs (for Gaussian innovations; for the uniform noise, a prediction-error
+    estimate with the true predictor); the fitted model is bounded (a factor ``parameter_range`` around the
     nominal values), so it may lie below the bound while a parameter sits on its bound.
 
     Returns

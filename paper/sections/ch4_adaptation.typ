@@ -60,22 +60,24 @@ case-III mismatch, the accuracy needed to tell that mismatch apart). The estimat
 the cause. The data are exactly the discrete model driven by the true load, and at the true
 parameters the predictor's errors are white with the covariance of the uniform load noise
 (both tested). The model set contains the truth, and the noise model is the true one. What
-limits the fit is the information in the data. The Cramér-Rao bound at the true plant says
-how well _any_ unbiased estimator can do on the same data. Mapped to the model error, it is
-0.20 at 30 s, 0.08 at 600 s and 0.037 at 3600 s. It falls as 1/sqrt(T) and reaches the
-reference only after about 2.2 × 10#super[4] s, six hours of closed-loop data, or
-2.2 × 10#super[5] samples of three outputs for 15 physical parameters (and 15
-nuisance ones: the initial state and the loads). The bounded fit lies somewhat below the
-bound, because its box of a factor 3 around the nominal values keeps D from wandering. The
-parameter table shows what limits the model: after an hour, 2H is known to 1-2 %, D not at
-all (its relative std is 60-90 %), and the droop R (6-8 %) causes most of the model error. The
-15 parameters are locally identifiable: the condition number of the equilibrated sensitivity
-matrix stays near 10. They are just weakly informed: the ±0.1 pu load noise is the only
-excitation of the loop.
+limits the fit is the information in the data. The Cramér-Rao bound at the true plant (for
+Gaussian innovations; for any noise, the asymptotic covariance of a prediction-error
+estimate with the true predictor) says how well an unbiased estimator can do on the same
+data. Mapped to the model error, it is 0.20 at 30 s, 0.08 at 600 s and 0.037 at 3600 s. It
+falls as 1/sqrt(T) and reaches the reference only after about 2.2 × 10#super[4] s, six hours
+of closed-loop data, or 2.2 × 10#super[5] samples of three outputs for 15 physical
+parameters (and 15 nuisance ones: the initial state and the loads). The fitted model's
+error is of the bound's size at every length, and below it at 300 and 600 s: its box of a
+factor 3 around the nominal values keeps D from wandering, a bias that the bound excludes.
+The parameter table shows what limits the model. After an hour, 2H is known to 1-2 % and D
+not at all (its relative std is 60-90 %); the droop R (6-8 %) causes the largest part of
+the model error. The 15 parameters are locally identifiable: the condition number of the
+equilibrated sensitivity matrix stays near 10. They are just weakly informed: the ±0.1 pu
+load noise is the only excitation of the loop.
 
 #text(size: 7pt)[
 #csv-table("/paper/generated/ch4_adaptation/tables/grey_box_identifiability_case_I.csv",
-  caption: [Case I: the grey-box ΔPc model fitted on the first T seconds (mean and range over three seeds), against the Cramér-Rao bound of any unbiased estimator (rms relative step-response error, seed-0 data; beyond 600 s the bound alone). The last row is the length at which the bound reaches the reference, extrapolated as 1/sqrt(T).])
+  caption: [Case I: the grey-box ΔPc model fitted on the first T seconds (mean and range over three seeds), against the Cramér-Rao bound (Gaussian innovations; rms relative step-response error, seed-0 data; beyond 600 s the bound alone). The last row is the length at which the bound reaches the reference, extrapolated as 1/sqrt(T).])
 ]
 
 #grid(columns: 2, gutter: 1em,
