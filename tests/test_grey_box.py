@@ -76,12 +76,13 @@ def test_case_i_innovations_at_the_truth_are_the_load_noise(case_i_run):
 
 # ----------------------------------------------------------------------------- speed paths
 @settings(max_examples=25, deadline=None)
-@given(theta=st.lists(st.floats(-1.0, 1.0), min_size=15, max_size=15))
-def test_fast_discrete_model_equals_the_one_built_by_the_system(theta):
-    theta = np.array(theta)
-    gb = GreyBoxAreaModel(system=SYSTEM, sample_time=TS)
+@given(theta=st.lists(st.floats(-1.0, 1.0), min_size=15, max_size=15),
+       names=st.lists(st.sampled_from(AREA_PARAMETERS), min_size=1, max_size=5, unique=True))
+def test_fast_discrete_model_equals_the_one_built_by_the_system(theta, names):
+    theta = np.array(theta)[:3 * len(names)]
+    gb = GreyBoxAreaModel(system=SYSTEM, sample_time=TS, parameters=names)
     values = {name: list(SYSTEM.parameter(name) * np.exp(theta[3 * j:3 * j + 3]))
-              for j, name in enumerate(AREA_PARAMETERS)}
+              for j, name in enumerate(names)}
     A, Bc, Bl, _ = SYSTEM.with_areas(**values).matrices()
     Ad, Bd = zoh(A, np.hstack([Bc, Bl]), TS)
     fast = gb._discrete(theta)

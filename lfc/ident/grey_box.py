@@ -261,9 +261,9 @@ class GreyBoxAreaModel(Identifier):
         (then every evaluation builds the system). Computed once per system and parameter
         set: building the validated system costs more than the rest of a residual.
         """
-        key = (id(self.system), tuple(self.parameters))
+        key = (self.system, tuple(self.parameters))
         cached = self._structure_cache
-        if cached is not None and cached[0] == key:
+        if cached is not None and cached[0][0] is key[0] and cached[0][1] == key[1]:
             return cached[1]
         n_theta = len(key[1]) * self.system.n_areas
         M0 = self._physical_matrices(np.zeros(n_theta))
