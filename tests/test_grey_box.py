@@ -74,6 +74,29 @@ def test_case_i_innovations_at_the_truth_are_the_load_noise(case_i_run):
         assert abs(lag1) < 4 / np.sqrt(len(e))              # white
 
 
+def test_case_i_criterion_at_the_truth_exceeds_the_minimum_only_by_noise(case_i_run):
+    # V(θ0) − V(θ̂) is asymptotically a weighted χ² with 15 degrees of freedom (x0 and the
+    # loads are projected out at both points), each weight at most the largest innovation
+    # variance: a misaligned predictor or a wrong noise model would put the truth far
+    # above the minimum.
+    from scipy.stats import chi2
+    u, y = identification_data(case_i_run, TS, model_input="control")
+    gb = GreyBoxAreaModel(system=SYSTEM, sample_time=TS, max_nfev=40).fit(u, y)
+
+    def criterion(theta):
+        return gb._projected(theta, u, y, gb._gain(theta))[0]
+
+    e0, e_hat = criterion(np.zeros(15)), criterion(gb.theta_)
+    largest = np.max(np.mean(e_hat.reshape(-1, 3) ** 2, axis=0))
+    excess = (e0 @ e0 - e_hat @ e_hat) / largest
+    assert -chi2.ppf(0.999, 15) < excess < chi2.ppf(0.999, 15)
+    # The same with ΔPc one sample late (the held input attributed to the next sample):
+    late = np.vstack([u[:1], u[:-1]])
+    late[:, 3] = 1.0
+    e_late = gb._projected(np.zeros(15), late, y, gb._gain(np.zeros(15)))[0]
+    assert (e_late @ e_late - e_hat @ e_hat) / largest > chi2.ppf(0.999, 15)
+
+
 # ----------------------------------------------------------------------------- speed paths
 @settings(max_examples=25, deadline=None)
 @given(theta=st.lists(st.floats(-1.0, 1.0), min_size=15, max_size=15),
