@@ -53,7 +53,7 @@ from numba import njit
 from scipy.optimize import least_squares
 
 from ..model.discretise import zoh
-from ..model.system import PowerSystem
+from ..model.system import PowerSystem, frequency_output_matrix
 from ..sim.simulate import one_blas_thread
 from .base import Identifier, _check_int, _check_real, equilibrated_condition
 
@@ -65,14 +65,6 @@ NOISE_MODELS = ("load", "none")
 #: Per-area physical parameters the grey-box model can identify (fields of lfc.model.Area).
 AREA_PARAMETERS = ("inertia_2h", "damping", "droop", "governor_time_constant",
                    "turbine_time_constant")
-
-
-def _frequency_output(n_areas):
-    """C of Δf = C x for the state order [ΔPg, ΔPm, Δf, ΔPtie] per area (eq. 3.12): row i
-    selects state 4 i + 2. (Local helper; lfc.model.system is to provide the shared one.)"""
-    C = np.zeros((n_areas, 4 * n_areas))
-    C[np.arange(n_areas), 4 * np.arange(n_areas) + 2] = 1.0
-    return C
 
 
 @njit(cache=True, nogil=True)
@@ -292,7 +284,7 @@ class GreyBoxAreaModel(Identifier):
             M = M0 * np.exp(np.tensordot(theta, E, axes=1))
         n = self.system.n_areas
         Ad, Bd = zoh(M[:, :4 * n], M[:, 4 * n:], float(self.sample_time))
-        return Ad, Bd[:, :n], Bd[:, n:], _frequency_output(n)
+        return Ad, Bd[:, :n], Bd[:, n:], frequency_output_matrix(n)
 
     def _gain(self, theta, matrices=None):
         """Predictor gain K at θ: steady-state Kalman gain of the load noise, or 0
