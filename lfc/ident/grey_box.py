@@ -32,7 +32,16 @@ Excitation (identifiability) is judged on the data the fit uses by the condition
 the column-equilibrated Jacobian ∂Δf̂/∂θ at the estimate, the sensitivity matrix whose rank
 decides whether the physical parameters are identifiable from these samples
 (:func:`~lfc.ident.base.equilibrated_condition`); ``parameter_std_`` are the asymptotic
-standard errors σ̂ sqrt(diag (J^T J)^-1).
+standard errors σ̂ sqrt(diag (J^T J)^-1). How well the parameters *can* be known from some
+data, by any unbiased estimator, is :meth:`GreyBoxAreaModel.cramer_rao_bound` (the inverse
+Fisher information of the prediction errors at a given θ).
+
+Cost: a residual evaluation is one matrix exponential (the ZOH), the predictor recursion
+over the samples in compiled code (numba, cached on disk) and one linear least-squares
+solve; the Jacobian is by forward differences (scipy). The physical matrices of (3.12) are
+products of powers of the area parameters, so in θ they are M0 ∘ exp(E θ); that structure is
+read off the system once (and checked against it) instead of building a validated system
+per evaluation.
 """
 
 from __future__ import annotations
@@ -40,10 +49,12 @@ from __future__ import annotations
 import control
 import numpy as np
 import scipy.linalg
+from numba import njit
 from scipy.optimize import least_squares
 
 from ..model.discretise import zoh
-from ..model.system import PowerSystem
+from ..model.system import PowerSystem, frequency_output_matrix
+from ..sim.simulate import one_blas_thread
 from .base import Identifier, _check_int, _check_real, equilibrated_condition
 
 __all__ = ["GreyBoxAreaModel", "AREA_PARAMETERS", "NOISE_MODELS"]
@@ -54,6 +65,58 @@ NOISE_MODELS = ("load", "none")
 #: Per-area physical parameters the grey-box model can identify (fields of lfc.model.Area).
 AREA_PARAMETERS = ("inertia_2h", "damping", "droop", "governor_time_constant",
                    "turbine_time_constant")
+
+
+@njit(cache=True, nogil=True)
+def _product_into(left, right, out):
+    """out = left @ right for small matrices (compiled; no BLAS call per sample)."""
+    for i in range(left.shape[0]):
+        for c in range(right.shape[1]):
+            acc = 0.0
+            for j in range(left.shape[1]):
+                acc += left[i, j] * right[j, c]
+            out[i, c] = acc
+
+
+@njit(cache=True, nogil=True)
+def _predictor_responses(F, drive, Bl, w, rows):
+    """Δf responses of the one-step predictor x̂[k+1] = F x̂[k] + drive[k] (compiled).
+
+    Returns out (N, len(rows), n_cols), n_cols = n_x + n n_extra + 1, the rows ``rows``
+    (the Δf states) of the predictor's responses at k = 0 .. N-1: column c < n_x to the
+    unit initial state e_c (C F^k e_c, propagated as the row block C F^k); column
+    n_x + a n_extra + e to a unit load of area a on extra input column e (forcing
+    w[k, e] Bl[:, a]); the last column the forced response to ΔPc and the innovation
+    feedback (``drive = Bc,d ΔPc + K Δf``), from x̂[0] = 0.
+    """
+    n_steps, n_x = drive.shape
+    n = Bl.shape[1]
+    n_out = rows.size
+    n_extra = w.shape[1]
+    n_forced = n * n_extra + 1
+    Z = np.zeros((n_out, n_x))                     # C F^k
+    for r in range(n_out):
+        Z[r, rows[r]] = 1.0
+    Zn = np.empty((n_out, n_x))
+    X = np.zeros((n_x, n_forced))                  # load and forced state responses
+    Xn = np.empty((n_x, n_forced))
+    out = np.empty((n_steps, n_out, n_x + n_forced))
+    for k in range(n_steps):
+        for r in range(n_out):
+            for c in range(n_x):
+                out[k, r, c] = Z[r, c]
+            for c in range(n_forced):
+                out[k, r, n_x + c] = X[rows[r], c]
+        _product_into(Z, F, Zn)
+        _product_into(F, X, Xn)
+        for i in range(n_x):
+            Xn[i, n_forced - 1] += drive[k, i]
+            for a in range(n):
+                for e in range(n_extra):
+                    Xn[i, a * n_extra + e] += w[k, e] * Bl[i, a]
+        X, Xn = Xn, X
+        Z, Zn = Zn, Z
+    return out
 
 
 class GreyBoxAreaModel(Identifier):
@@ -124,6 +187,7 @@ class GreyBoxAreaModel(Identifier):
         self.noise_model = noise_model
         self.parameter_range = parameter_range
         self.measurement_noise_ratio = measurement_noise_ratio
+        self._structure_cache = None       # (key, structure) of _monomial_structure
         self._validate_params()
 
     # ------------------------------------------------------------------ parameters
@@ -173,23 +237,62 @@ class GreyBoxAreaModel(Identifier):
             out[name] = self.system.parameter(name) * np.exp(theta[j * n:(j + 1) * n])
         return out
 
-    def _discrete(self, theta):
-        """(Ad, Bc,d, Bl,d, C) of the system with the parameters θ, exact ZOH (4.2)-(4.3)."""
+    def _physical_matrices(self, theta):
+        """[A | Bc | Bl] (4n, 6n) of (3.12) for θ, built by the system (exact reference)."""
         values = self._values(theta)
         system = self.system.with_areas(**{k: list(v) for k, v in values.items()})
-        A, Bc, Bl, _ = system.matrices()
-        n = self.system.n_areas
-        Ad, Bd = zoh(A, np.hstack([Bc, Bl]), float(self.sample_time))
-        C = np.zeros((n, 4 * n))
-        C[np.arange(n), 4 * np.arange(n) + 2] = 1.0
-        return Ad, Bd[:, :n], Bd[:, n:], C
+        return np.hstack(system.matrices()[:3])
 
-    def _gain(self, theta):
-        """Predictor gain K at θ: steady-state Kalman gain of the load noise, or 0."""
+    def _monomial_structure(self):
+        """``(M0, E)`` with [A | Bc | Bl](θ) = M0 ∘ exp(Σ_j θ_j E_j), or None.
+
+        Every entry of (3.10)-(3.17) is a product of powers of the area parameters (e.g.
+        −1/(R Tg), −D/(2H)), so in θ = log(p / p_nominal) it is M0 exp(E θ) with integer
+        exponents. E_j is read off the system at θ = e_j; the structure is checked against
+        the system at a second point and None is returned if it does not reproduce it
+        (then every evaluation builds the system). Computed once per system and parameter
+        set: building the validated system costs more than the rest of a residual.
+        """
+        key = (self.system, tuple(self.parameters))
+        cached = self._structure_cache
+        if cached is not None and cached[0][0] is key[0] and cached[0][1] == key[1]:
+            return cached[1]
+        n_theta = len(key[1]) * self.system.n_areas
+        M0 = self._physical_matrices(np.zeros(n_theta))
+        nonzero = M0 != 0.0
+        E = np.zeros((n_theta,) + M0.shape)
+        for j in range(n_theta):
+            Mj = self._physical_matrices(np.eye(n_theta)[j])
+            E[j][nonzero] = np.log(np.abs(Mj[nonzero] / M0[nonzero]))
+        E = np.round(E, 9)
+        probe = 0.3 * np.cos(np.arange(n_theta) + 1.0)        # a generic point
+        exact = self._physical_matrices(probe)
+        structure = (M0, E)
+        if not np.allclose(M0 * np.exp(np.tensordot(probe, E, axes=1)), exact,
+                           rtol=1e-12, atol=0.0):
+            structure = None
+        self._structure_cache = (key, structure)
+        return structure
+
+    def _discrete(self, theta):
+        """(Ad, Bc,d, Bl,d, C) of the system with the parameters θ, exact ZOH (4.2)-(4.3)."""
+        structure = self._monomial_structure()
+        if structure is None:
+            M = self._physical_matrices(theta)
+        else:
+            M0, E = structure
+            M = M0 * np.exp(np.tensordot(theta, E, axes=1))
+        n = self.system.n_areas
+        Ad, Bd = zoh(M[:, :4 * n], M[:, 4 * n:], float(self.sample_time))
+        return Ad, Bd[:, :n], Bd[:, n:], frequency_output_matrix(n)
+
+    def _gain(self, theta, matrices=None):
+        """Predictor gain K at θ: steady-state Kalman gain of the load noise, or 0
+        (``matrices``: ``_discrete(theta)`` if already at hand)."""
         n = self.system.n_areas
         if self.noise_model == "none":
             return np.zeros((4 * n, n))
-        Ad, _, Bl, C = self._discrete(theta)
+        Ad, _, Bl, C = self._discrete(theta) if matrices is None else matrices
         # Q + 1e-12 I: the marginal tie-sum mode is not excited by the load (stabilisability).
         Q = Bl @ Bl.T + 1e-12 * np.eye(4 * n)
         R = float(self.measurement_noise_ratio) * np.eye(n)
@@ -199,38 +302,29 @@ class GreyBoxAreaModel(Identifier):
             return np.zeros((4 * n, n))   # no stabilising solution: output error at this θ
         return Ad @ P @ C.T @ np.linalg.inv(C @ P @ C.T + R)
 
-    def _responses(self, theta, u, y, K):
+    def _responses(self, theta, u, y, K, matrices=None):
         """Forced response to ΔPc and the basis responses to x0 and the loads.
 
         Returns ``(y_forced (N, n), basis (N n, n_linear))``: the predictor output is
         y_forced + basis @ [x0; vec(L)] (vec row-major over (area, extra column)).
+        ``matrices``: ``_discrete(theta)`` if already at hand.
         """
-        Ad, Bc, Bl, C = self._discrete(theta)
-        F = Ad - K @ C                                   # predictor dynamics
+        Ad, Bc, Bl, C = self._discrete(theta) if matrices is None else matrices
         n = self.system.n_areas
-        n_x = 4 * n
         uc, w = u[:, :n], u[:, n:]
-        n_extra = w.shape[1]
-        N = u.shape[0]
-        n_cols = n_x + n * n_extra + 1
-        X = np.zeros((n_x, n_cols))
-        X[:, :n_x] = np.eye(n_x)                         # state responses to x0 unit vectors
-        forcing = np.zeros((N, n_x, n_cols))
-        forcing[:, :, -1] = uc @ Bc.T + y @ K.T          # ΔPc and innovation forcing
-        for e in range(n_extra):                         # load of area i on column e
-            forcing[:, :, n_x + e::n_extra][:, :, :n] = w[:, e, None, None] * Bl[None, :, :]
-        out = np.empty((N, n, n_cols))
+        drive = uc @ Bc.T + y @ K.T                      # ΔPc and innovation forcing
         rows = 4 * np.arange(n) + 2                      # C selects the Δf states
-        for k in range(N):
-            out[k] = X[rows]
-            X = F @ X + forcing[k]
+        out = _predictor_responses(np.ascontiguousarray(Ad - K @ C),
+                                   np.ascontiguousarray(drive), np.ascontiguousarray(Bl),
+                                   np.ascontiguousarray(w, dtype=float), rows)
+        N, n_cols = u.shape[0], out.shape[2]
         y_forced = out[:, :, -1]
         basis = out[:, :, :-1].reshape(N * n, n_cols - 1)
         return y_forced, basis
 
-    def _projected(self, theta, u, y, K):
+    def _projected(self, theta, u, y, K, matrices=None):
         """Residual after eliminating x0 and L by linear least squares, and the solution."""
-        y_forced, basis = self._responses(theta, u, y, K)
+        y_forced, basis = self._responses(theta, u, y, K, matrices)
         target = (y - y_forced).reshape(-1)
         # Equilibrate the columns: x0 and L have very different scales.
         scale = np.linalg.norm(basis, axis=0)
@@ -239,8 +333,9 @@ class GreyBoxAreaModel(Identifier):
         coef = coef / scale
         return target - basis @ coef, coef
 
-    def _optimise(self, theta0, u, y, max_nfev):
-        K = self._gain(theta0)
+    def _optimise(self, theta0, u, y, max_nfev, K=None):
+        """Bounded Levenberg-Marquardt from θ0 with K held (``K``: the gain at θ0 if known)."""
+        K = self._gain(theta0) if K is None else K
 
         def fun(th):
             return self._projected(th, u, y, K)[0]
@@ -256,9 +351,10 @@ class GreyBoxAreaModel(Identifier):
 
     def _store(self, theta, u, y, residual, jac, K):
         n = self.system.n_areas
-        _, coef = self._projected(theta, u, y, K)
-        self.K_ = self._gain(theta)
-        Ad, Bc, Bl, C = self._discrete(theta)
+        matrices = self._discrete(theta)
+        _, coef = self._projected(theta, u, y, K, matrices)
+        self.K_ = self._gain(theta, matrices)
+        Ad, Bc, Bl, C = matrices
         n_extra = u.shape[1] - n
         self.theta_ = theta.copy()
         self.x0_ = coef[:4 * n].copy()
@@ -295,6 +391,11 @@ class GreyBoxAreaModel(Identifier):
 
     # ------------------------------------------------------------------ fit / update
     def _fit(self, u, y):
+        # One BLAS thread: the matrices are a few dozen rows, where threads only contend.
+        with one_blas_thread():
+            self._fit_batch(u, y)
+
+    def _fit_batch(self, u, y):
         theta = np.zeros(len(tuple(self.parameters)) * self.system.n_areas)
         jac = None
         for _ in range(2):     # relaxation: K at the start of each round
@@ -310,10 +411,15 @@ class GreyBoxAreaModel(Identifier):
         self._u_buf, self._y_buf = self._trim(u, y)
 
     def _update(self, u_new, y_new):
+        with one_blas_thread():
+            return self._update_window(u_new, y_new)
+
+    def _update_window(self, u_new, y_new):
         self._u_buf, self._y_buf = self._trim(
             np.vstack([self._u_buf, u_new]), np.vstack([self._y_buf, y_new]))
         u, y = self._u_buf, self._y_buf
-        theta, residual, jac, K = self._optimise(self.theta_, u, y, int(self.max_nfev_update))
+        theta, residual, jac, K = self._optimise(self.theta_, u, y, int(self.max_nfev_update),
+                                                 self.K_)     # K_ is the gain at theta_
         if jac is None:
             jac = self._jacobian(theta, u, y, K)
         cond = equilibrated_condition(jac)   # identifiability on the data the fit uses
@@ -322,6 +428,96 @@ class GreyBoxAreaModel(Identifier):
                 cond, f"the parameter sensitivities of the {len(u)} samples the fit uses"))
         self._store(theta, u, y, residual, jac, K)
         return self._adapted(cond)
+
+    # ------------------------------------------------------------------ information
+    def cramer_rao_bound(self, u, y, theta=None):
+        """Cramér-Rao bound of the log-parameters θ = log(p / p_nominal) from these data.
+
+        The asymptotic covariance of any unbiased estimator of θ (Ljung 1999, Sec. 9.3):
+        the inverse Fisher information of the prediction errors ε[k](θ) of the predictor
+        (module docstring) with Gaussian innovations of covariance Λ,
+
+            M(θ) = Σ_k ψ_k^T Λ^-1 ψ_k,    ψ_k = ∂ε[k] / ∂θ,    Cov θ̂ >= M^-1,
+
+        evaluated at ``theta`` with the gain K(θ) of the noise model (so ψ includes its
+        dependence on θ) and after the variable projection of x0 and the loads (which
+        makes M the information left once those nuisance parameters are estimated too). ψ is
+        a central difference (step 1e-5); Λ is the sample covariance of ε at ``theta``.
+        It is the bound of the model set when the noise model is the true one (the load
+        noise of ``noise_model="load"``, white and held over each sample) and the
+        innovations are Gaussian; for other innovations (e.g. the uniform load noise of
+        Sec. 4.5) it is the asymptotic covariance of the quadratic prediction-error
+        estimate with the true predictor (Ljung 1999, Theorem 9.1), which an estimator
+        using the noise's own density could beat.
+
+        Parameters
+        ----------
+        u : array_like (n_steps, n_inputs)
+            As :meth:`fit` (ΔPc, then the constant load regressors).
+        y : array_like (n_steps, n_outputs)
+        theta : array_like (n_parameters,) or None
+            The point, in the order of :attr:`theta_` (parameter-major, then area);
+            ``None``: θ = 0, the parameters of ``system`` (e.g. the true plant).
+
+        Returns
+        -------
+        ndarray (n_parameters, n_parameters)
+            The bound on the covariance of θ̂ (std of θ_j ≈ relative std of p_j).
+
+        Raises
+        ------
+        ValueError
+            Bad data or ``theta``; the prediction errors have a singular covariance
+            (noise-free data); or the Fisher information is singular (a parameter has no
+            effect on the predictions of these data: not identifiable at any length).
+        """
+        owner = f"{self._name()}.cramer_rao_bound"
+        self._validate_params()
+        u, y = self._check_data(u, y, min_steps=1)
+        n = self.system.n_areas
+        n_theta = len(tuple(self.parameters)) * n
+        if y.shape[1] != n or u.shape[1] < n:
+            raise ValueError(f"The 'u' and 'y' parameters of {owner} must have at least {n} "
+                             f"input and {n} output columns. Got {u.shape[1]} and "
+                             f"{y.shape[1]} instead.")
+        if u.shape[0] < self._min_steps(u.shape[1], y.shape[1]):
+            raise ValueError(f"The 'y' parameter of {owner} must have at least "
+                             f"{self._min_steps(u.shape[1], y.shape[1])} samples. Got "
+                             f"{u.shape[0]} instead.")
+        theta = np.zeros(n_theta) if theta is None else np.asarray(theta, dtype=float)
+        if theta.shape != (n_theta,) or not np.all(np.isfinite(theta)):
+            raise ValueError(f"The 'theta' parameter of {owner} must be {n_theta} finite "
+                             f"log-parameters. Got shape {theta.shape} instead.")
+        with one_blas_thread():
+            def residual(th):
+                matrices = self._discrete(th)
+                return self._projected(th, u, y, self._gain(th, matrices), matrices)[0]
+
+            e = residual(theta).reshape(-1, n)
+            h = 1e-5
+            psi = np.empty((e.shape[0], n, n_theta))
+            for j in range(n_theta):
+                step = np.zeros(n_theta)
+                step[j] = h
+                psi[:, :, j] = ((residual(theta + step) - residual(theta - step))
+                                / (2 * h)).reshape(-1, n)
+            lam = e.T @ e / e.shape[0]
+            scale = max(float(np.mean(y ** 2)), np.finfo(float).tiny)
+            lam_eig = np.linalg.eigvalsh(lam)
+            if not np.all(np.isfinite(lam_eig)) or lam_eig[0] <= 1e-20 * scale:
+                raise ValueError(f"{owner}: the prediction errors at 'theta' have a singular "
+                                 f"covariance (smallest eigenvalue {lam_eig[0]:.1e}): the data "
+                                 f"carry no innovation noise, so there is no bound to compute.")
+            white = np.linalg.cholesky(lam)                 # Λ = L L^T, whiten by L^-1
+            psi_w = np.linalg.solve(white, psi.transpose(1, 0, 2).reshape(n, -1))
+            psi_w = psi_w.reshape(n, e.shape[0], n_theta).transpose(1, 0, 2).reshape(-1, n_theta)
+            information = psi_w.T @ psi_w
+            eig = np.linalg.eigvalsh(information)
+        if not np.all(np.isfinite(eig)) or eig[0] <= 1e-12 * eig[-1]:
+            raise ValueError(f"{owner}: the Fisher information of these data is singular "
+                             f"(eigenvalue ratio {eig[0] / eig[-1]:.1e}): a parameter has no "
+                             f"effect on the predictions and no run length identifies it.")
+        return np.linalg.inv(information)
 
     # ------------------------------------------------------------------ predictor API
     def predict(self, u, y):
