@@ -67,8 +67,10 @@ paper/paper.pdf: $(NB_STAMPS) $(PAPER_SOURCES) $(PUBLISHED) $(ENV_STAMP)
 
 # The chapter-4 interpretation sweep (lfc.study.sweep) on Dask, forced: every run of the mode
 # is recomputed into the Parquet cache build/sweep/ that `make paper` then reuses.
-# SWEEP_MODE=default|full|factorial (full: 20 seeds for every axis value; factorial: every
-# combination, for a cluster); LFC_DASK_SCHEDULER=tcp://host:8786 sends it to that scheduler.
+# SWEEP_MODE=default|full|factorial (default: one axis at a time plus the sweep file's
+# combinations; full: the same, the primary's seeds for every value whatever the file says;
+# factorial: every combination, for a cluster); LFC_DASK_SCHEDULER=tcp://host:8786 sends it
+# to that scheduler.
 SWEEP_MODE ?= default
 .PHONY: sweep
 sweep: $(ENV_STAMP)

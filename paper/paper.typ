@@ -165,8 +165,12 @@ plant and controller into one compiled loop (numba, cached on disk; the constrai
 solves Hildreth's QP in compiled code at every sample); its traces equal those of the generic
 Python loop to 1e-12 (tested), and `make bench` also prints its ratio to the generic loop, to
 python-control's `forced_response` of the same closed loop and to a minimal fused recurrence
-(the floor). The adaptive IMC keeps the generic loop. Batching the compiled loop over
-perturbed plants is what makes the robustness study above affordable. The wall times in the
+(the floor). An IMC around one of these linear controllers runs compiled too: internal
+model, filter and inner law in numba, returning to Python only at each re-identification
+(identifier, IMC-loop check, redesign), with the generic loop's traces within rounding
+(tested for every identifier). Batching the compiled loop over perturbed plants (one
+parallel numba call, scenario k bitwise equal to its single run) is what makes the
+robustness study above affordable. The wall times in the
 chapter-3 timing table are therefore those of the compiled path for the PI and the MPC.
 
 #csv-table("/data/published/cpu_times.csv", caption: [CPU times quoted in the thesis (Sections 3.5c and 4.5.2), published.])

@@ -108,13 +108,15 @@ def test_the_repository_sweep_file_is_valid_and_every_value_has_a_principle():
     # the primary follows the study file: interval-mean measurement (the library default)
     assert by["pem", "primary"].settings["imc"]["measurement"] == "interval_mean"
     assert by["pem", "measurement=sample"].settings["imc"]["measurement"] == "sample"
-    # the dPc models with 4 states per area: grey box (on 2 seeds, its budget) and PEM-12
+    # the dPc models with 4 states per area: grey box and PEM-12, on the primary's seeds
     grey = by["pem", "structure=grey_box_4state"]
-    assert grey.settings["identifier"] == "grey_box" and len(grey.seeds) == 2
+    assert grey.settings["identifier"] == "grey_box" and len(grey.seeds) == 20
     assert grey.settings["imc"]["model_input"] == "control"
     pem12 = by["pem", "structure=pem_12state"]
     assert pem12.settings["identifier_options"]["pem"]["n_states"] == 12
-    assert pem12.settings["imc"]["model_input"] == "control" and len(pem12.seeds) == 3
+    assert pem12.settings["imc"]["model_input"] == "control" and len(pem12.seeds) == 20
+    # no budget reduction: every interpretation of the default sweep has the 20 seeds
+    assert all(i.seeds == tuple(range(20)) for i in default.interpretations)
     assert len(sw.plan(sweep, "full", code_hash="x").interpretations[0].seeds) == 20
     assert all(len(i.seeds) == 20 for i in sw.plan(sweep, "full", code_hash="x").interpretations)
 

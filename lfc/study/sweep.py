@@ -1286,8 +1286,10 @@ def main(argv=None) -> int:
     parser.add_argument("--workers", type=int, default=0, help="LocalCluster workers (0: all cores)")
     parser.add_argument("--force", action="store_true", help="recompute every run")
     parser.add_argument("--mode", choices=MODES, default="default",
-                        help="default: reduced seeds off the primary; full: 20 seeds for every "
-                             "axis value; factorial: every combination; fast: the test subset")
+                        help="default: one axis at a time plus the file's combinations, with "
+                             "its seeds_per_interpretation; full: the same with the primary's "
+                             "seeds everywhere; factorial: every combination; fast: the test "
+                             "subset")
     args = parser.parse_args(argv)
     try:
         sweep = load_sweep(args.sweep_file)

@@ -1,6 +1,6 @@
 #import "../lib.typ": *
 
-== The adaptation made visible
+== The adaptation made visible <sec-ch4-adaptation>
 
 Notebook `notebooks/ch4_adaptation.ipynb`. Does the adaptive internal model adapt, and is
 what it learns closer to the plant? Every re-identification of the IMC now records a

@@ -33,20 +33,20 @@ whose closed loop diverges confirms nothing. The runs execute on Dask (a `LocalC
 existing scheduler given by `$LFC_DASK_SCHEDULER`) and are cached in one Parquet table
 keyed by each run's configuration and the contents of `lfc/` and `data/`.
 
-*Budget reduction (stated in the sweep file).* One run with the PEM identifier costs about
-2.5 s. On the 2-core build machine, even a single axis at 20 seeds does not fit the budget of
-the default sweep. The primary interpretation of each group, the MPC baselines and the oracle
-bounds therefore keep 20 seeds, and every other axis value runs on the first 3 seeds. Those
-intervals are wide (t = 4.3), so a "not confirmed" that rests on one of those values alone is
-weaker evidence than one under the primary. A "confirmed" on 3 seeds has passed a wide
-interval, but it still rests on 3 noise realisations, and the full mode should check it. `make sweep SWEEP_MODE=full` removes the
-reduction, and `SWEEP_MODE=factorial` runs every combination of axis values (for a cluster).
+*Seeds.* Every interpretation runs on the same 20 seeds as the primary, with the MPC
+baselines and the oracle bounds on those seeds too, so a verdict under any axis value is as
+strong as one under the primary. (An earlier budget ran the other values on 3 seeds. The
+compiled IMC loop and the compiled PEM and grey-box fits made it unnecessary: a 30-s run with
+PEM now costs a few hundredths of a second.) An axis that has no effect at the primary
+choices is varied only in combinations: with F = 1 the switching rule cannot matter, so the
+naive switching runs with every filter time constant. `make sweep SWEEP_MODE=factorial` runs
+every combination of axis values (for a cluster).
 
 *The identification options.* Every axis value now runs; none is marked "requires". The
 measurement axis compares the interval mean of ΔP over each 0.1-s sample (the primary: the
 default of the library and of `ch4.toml`, since ΔP moves by up to 0.1 pu inside one sample)
 with the value at the sampling instant. The primary was the sampled value before the
-interval mean existed; the rows "measurement=sample" show that former reading (on 3 seeds).
+interval mean existed; the rows "measurement=sample" show that former reading.
 The structure axis has two ΔPc-input models with four
 states per area, the least that can represent governor and turbine and the case-III change
 of Tg. The first is the grey-box model of the areas in their physical parameters 2H, D, R,
@@ -54,10 +54,9 @@ Tg and Tt; its redesign rebuilds the MPC from every one of them and deploys a de
 when it stabilises the identified plant. The second is a black-box PEM with 12 states. On the
 closed-loop data of these cases the 12-state PEM's regressors are far too ill-conditioned
 (condition number about 1e18 against the limit of 1e8), so it freezes its updates and the IMC
-keeps its nominal model; the adaptation table shows how often. A grey-box run costs about
-14 s here (26 re-identifications of 15 parameters), about five PEM runs, so the default sweep
-runs it on the first 2 seeds, the least a paired interval needs (t = 12.7). A verdict that
-rests on it is therefore weak evidence either way, and the full mode uses 20 seeds.
+keeps its nominal model; the adaptation table shows how often. On case-I data the grey-box
+model would need hours of data to approach the true plant (case I in @sec-ch4-adaptation); within
+30 s its redesigns rest on models a few per cent to tens of per cent from the truth.
 
 #text(size: 7pt)[
 #csv-table("/paper/generated/ch4_verdicts/tables/axes.csv",

@@ -15,7 +15,8 @@ deterministic case II of Sec. 4.5.2), simulated for 60 s.
 The PI (Sec. 3.5a) and the Laguerre MPC with the chapter-3 settings are linear laws and run
 batched on the compiled path (`lfc.simulate_batch`) over 1000 plants; the adaptive IMC of
 Sec. 4.5.2 (ELM identification, MPC redesigned from each accepted model) is not a linear law,
-runs plant by plant in the generic loop, and is evaluated on the first 50 plants of the same
+cannot be batched (it re-identifies in Python every second), runs plant by plant, and is
+evaluated on the first 50 plants of the same
 draw, next to the PI and the MPC on those same plants. Per plant: the frequency nadir (the
 largest |Δf| over areas and time), the ACE settling time (largest over the areas, 2 % band
 relative to the largest deviation) and stability (spectral radius of the closed-loop matrix
