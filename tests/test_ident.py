@@ -817,3 +817,19 @@ def test_grey_box_validation():
     gb = GreyBoxAreaModel(system=nominal, sample_time=0.1)
     with pytest.raises(ValueError, match="at least 3 input columns"):
         gb.fit(np.ones((100, 2)), np.ones((100, 3)))
+
+
+@pytest.mark.parametrize("make, name, bad", [
+    (lambda: ExtremeLearningMachine(n_hidden=10, seed=0), "forgetting", 1.5),
+    (lambda: LeastSquares(window=300), "window", 0),
+    (lambda: RecursiveLeastSquares(forgetting=0.99), "forgetting", -0.1),
+    (lambda: PredictionErrorSS(n_states=3, window=300), "max_nfev_update", 0),
+])
+def test_update_revalidates_a_parameter_changed_after_fit(make, name, bad):
+    """update skips re-validating unchanged parameters, but never a changed one."""
+    u, y = arx_data(n=400)
+    ident = make().fit(u[:300], y[:300])
+    ident.update(u[300:310], y[300:310])               # unchanged: accepted
+    setattr(ident, name, bad)
+    with pytest.raises(ValueError, match=f"'{name}' parameter"):
+        ident.update(u[310:320], y[310:320])

@@ -201,6 +201,18 @@ def _as_2d(owner, name, a):
     return arr
 
 
+def _fingerprint(value):
+    """A value's identity for :meth:`Identifier._param_state`: scalars and tuples by value
+    (with their type), arrays by contents, any other object by ``id``."""
+    if value is None or isinstance(value, (bool, int, float, str)):
+        return (type(value).__name__, value)
+    if isinstance(value, (tuple, list)):
+        return (type(value).__name__, tuple(_fingerprint(v) for v in value))
+    if isinstance(value, np.ndarray):
+        return ("ndarray", value.shape, value.dtype.str, value.tobytes())
+    return ("object", id(value))
+
+
 class Identifier:
     """Base class of the online system identifiers (scikit-learn style).
 
@@ -242,6 +254,11 @@ class Identifier:
     def get_params(self):
         """Constructor parameters as a dict (scikit-learn ``get_params``)."""
         return {name: getattr(self, name) for name in self._param_names()}
+
+    def _param_state(self) -> tuple:
+        """The constructor parameters' current values, comparable with ``==``: an online
+        :meth:`update` (every second in the IMC) re-validates them only when one changed."""
+        return tuple((name, _fingerprint(getattr(self, name))) for name in self._param_names())
 
     def __repr__(self):
         args = ", ".join(f"{k}={v!r}" for k, v in self.get_params().items())
@@ -403,6 +420,7 @@ class Identifier:
             number above ``max_condition``), checked before estimating.
         """
         self._validate_params()
+        self._validated_state = self._param_state()
         u, y = self._check_data(u, y, min_steps=1)
         n_min = self._min_steps(u.shape[1], y.shape[1])
         if u.shape[0] < n_min:
@@ -439,7 +457,10 @@ class Identifier:
         """
         if not hasattr(self, "A_"):
             return self._update_unfitted(u_new, y_new)
-        self._validate_params()
+        state = self._param_state()
+        if state != getattr(self, "_validated_state", None):   # changed since validated
+            self._validate_params()
+            self._validated_state = state
         u_new, y_new = self._check_data(u_new, y_new, min_steps=1, fitted_shapes=True)
         self._update(u_new, y_new)
         return self
