@@ -27,7 +27,7 @@ then produce the published numbers.
 
 *The sweep.* Each open choice is an axis. Each axis value maps to the constructor arguments
 it changes and carries one line of principle (@tab-ch4-axes). The default sweep runs the
-primary choices with 20 seeds, then varies one axis at a time. For each claim it computes the
+primary choices with 20 seeds, then varies one axis at a time and runs the combinations named in the sweep file. For each claim it computes the
 paired 95 % t-interval of IMC − MPC per cell (same seeds, same noise model for both). A run
 whose closed loop diverges confirms nothing. The runs execute on Dask (a `LocalCluster`, or an
 existing scheduler given by `$LFC_DASK_SCHEDULER`) and are cached in one Parquet table
