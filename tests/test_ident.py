@@ -833,3 +833,14 @@ def test_update_revalidates_a_parameter_changed_after_fit(make, name, bad):
     setattr(ident, name, bad)
     with pytest.raises(ValueError, match=f"'{name}' parameter"):
         ident.update(u[310:320], y[310:320])
+
+
+def test_update_revalidates_numpy_scalar_parameters():
+    """A numpy-scalar parameter changed after fit is compared by value, not by identity."""
+    u, y = arx_data(n=400)
+    for _ in range(50):
+        ls = LeastSquares(window=np.int64(300)).fit(u[:300], y[:300])
+        ls.window = np.int64(250)
+        ls.window = np.int64(-7)
+        with pytest.raises(ValueError, match="'window' parameter"):
+            ls.update(u[300:305], y[300:305])

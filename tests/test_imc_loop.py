@@ -102,3 +102,23 @@ def test_bad_inputs_are_named(three_area):
     with pytest.raises(ValueError, match="not a multiple"):
         imc_closed_loop(three_area, ctrl, model, filter_gain=1.0, model_input="sample",
                         dt=0.03)
+
+
+@pytest.mark.parametrize("tau", [0.2, 0.5, 1.0])
+def test_a_physical_dPc_model_keeps_its_tie_invariant_and_is_accepted(three_area, tau):
+    """The nominal ΔPc model carries its own Σ ΔPtie mode at 1: the loop then has two unit
+    eigenvalues, both invariants, and the radius without them is below 1 (the simulated
+    IMC settles)."""
+    ctrl = inner(three_area, "laguerre")
+    model = nominal_internal_model(three_area, TS, "control")
+    g = 1 - np.exp(-TS / tau)
+    M, _, _ = imc_closed_loop(three_area, ctrl, model, filter_gain=g, model_input="control",
+                              dt=DT)
+    assert np.sum(np.abs(np.linalg.eigvals(M) - 1) < 1e-8) == 2
+    radius = imc_loop_radius(three_area, ctrl, model, filter_gain=g, model_input="control",
+                             dt=DT)
+    assert radius < 1 - 1e-6
+    imc = IMC(inner(three_area, "laguerre"), model, three_area.bias, model_input="control",
+              filter_time_constant=tau)
+    trace = lfc.simulate(three_area, imc, lfc.disturbance.step([0.1] * 3), t_end=120.0)
+    assert np.max(np.abs(trace.df[-100:])) < 1e-3

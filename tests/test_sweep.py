@@ -419,3 +419,19 @@ def test_cache_directory_is_shared_by_make_through_the_environment(tmp_path, mon
     monkeypatch.setenv(CACHE_ENV, str(tmp_path / "sweep"))
     assert cache_directory("", out) == tmp_path / "sweep"                # make paper / make sweep
     assert cache_directory(str(tmp_path / "mine"), out) == tmp_path / "mine"
+
+
+def test_a_combination_that_reduces_to_an_axis_not_varied_alone_still_runs(tmp_path):
+    """With the group's primary already at one of the combined values, the combination is
+    the one-axis reading of the other, which runs once even if that axis is not varied
+    alone."""
+    extra = ('[axes.noise]\ndescription="n"\nprimary="uniform"\nvary_alone=false\n'
+             '[axes.noise.values.uniform]\nprinciple="u"\n'
+             '[axes.noise.values.gaussian]\nprinciple="g"\n'
+             'simulation={noise_distribution="gaussian"}')
+    sweep = sw.load_sweep(_tiny_file(
+        tmp_path, extra=extra,
+        sweep_extra='combinations = [{ filter_time_constant = "0", noise = "gaussian" }, '
+                    '{ structure = "pem", noise = "gaussian" }]'))
+    names = [i.name for i in sw.plan(sweep, "default", code_hash="x").interpretations]
+    assert names.count("noise=gaussian") == 1

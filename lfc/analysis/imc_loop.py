@@ -30,6 +30,7 @@ outside this linear analysis.
 from __future__ import annotations
 
 import numpy as np
+import scipy.linalg
 
 from ..model.discretise import zoh
 from ..model.system import frequency_output_matrix
@@ -137,19 +138,32 @@ def imc_closed_loop(system, controller, model, *, filter_gain: float, model_inpu
     return M, N, nx
 
 
+def _unit_modes(A) -> int:
+    """Eigenvalues of ``A`` at 1 to 1e-8: the conserved modes (Σ ΔPtie of symmetric ties)."""
+    return int(np.sum(np.abs(np.linalg.eigvals(A) - 1.0) < 1e-8))
+
+
 def imc_loop_radius(system, controller, model, *, filter_gain: float, model_input: str,
                     dt: float) -> float:
-    """Spectral radius of the IMC loop :func:`imc_closed_loop`, without the tie invariant.
+    """Spectral radius of the IMC loop :func:`imc_closed_loop`, without the tie invariants.
 
-    With symmetric ties Σ ΔPtie is conserved (one eigenvalue exactly 1 whatever the
-    controller); that eigenvalue is dropped only when it is at 1 to 1e-8, as in
-    :func:`lfc.analysis.closed_loop.closed_loop_radius`. A radius < 1 means the IMC with
-    this model, filter and inner controller stabilises ``system`` (without limits).
+    With symmetric ties Σ ΔPtie is conserved: the plant has one eigenvalue exactly 1
+    whatever the controller, and an internal model built on the physical structure (the
+    ΔPc model of the interconnection, the grey box) has its own, which no input moves.
+    As many eigenvalues of the loop as the plant and the model have at 1 are dropped, each
+    only when it is at 1 to 1e-8 (as :func:`lfc.analysis.closed_loop.closed_loop_radius`
+    does for the plant's), so a nearby unstable eigenvalue is never hidden. A radius < 1
+    means the IMC with this model, filter and inner controller stabilises ``system``
+    (without limits).
     """
     M, _, _ = imc_closed_loop(system, controller, model, filter_gain=filter_gain,
                               model_input=model_input, dt=dt)
     eig = np.linalg.eigvals(M)
-    nearest = int(np.argmin(np.abs(eig - 1.0)))
-    if abs(eig[nearest] - 1.0) < 1e-8:
+    plant = scipy.linalg.expm(system.matrices()[0] * float(controller.sample_time))
+    n_unit = _unit_modes(plant) + _unit_modes(np.asarray(model.A, dtype=float))
+    for _ in range(n_unit):
+        nearest = int(np.argmin(np.abs(eig - 1.0)))
+        if abs(eig[nearest] - 1.0) >= 1e-8:
+            break
         eig = np.delete(eig, nearest)
     return float(np.max(np.abs(eig)))

@@ -99,6 +99,8 @@ MODEL_INPUTS = ("net_power", "control")
 MEASUREMENTS = ("interval_mean", "sample")
 #: How the filtered disturbance estimate is carried over when the internal model changes.
 SWITCHINGS = ("bumpless", "plain")
+#: Prefix of the reason of a model refused by ``loop_check`` (counted as ``unsafe_loop``).
+UNSAFE_LOOP = "unsafe IMC loop"
 
 
 def filter_gain(filter_time_constant: float, sample_time: float) -> float:
@@ -228,7 +230,9 @@ class IMC(Controller, LinearController):
         Called for every identified model that passed the stability test: None accepts
         it, a string rejects it with that reason (e.g. the IMC loop it would close, with
         the current inner controller and filter, is unstable on the nominal plant:
-        :func:`lfc.analysis.imc_loop.imc_loop_radius`). Counted as "unstable".
+        :func:`lfc.analysis.imc_loop.imc_loop_radius`). Counted as "unstable", and as
+        ``"unsafe_loop"`` by :meth:`adaptation_counts` (the reason starts with
+        :data:`UNSAFE_LOOP`, added when the callable's reason does not).
 
     Attributes
     ----------
@@ -471,6 +475,8 @@ class IMC(Controller, LinearController):
                 new = control.ss(*mats, self.sample_time)
                 if self.loop_check is not None:    # the IMC loop it would close
                     reason = self.loop_check(self.controller, new)
+                    if reason is not None and not reason.startswith(UNSAFE_LOOP):
+                        reason = f"{UNSAFE_LOOP}: {reason}"
             if reason is None:
                 self._switch_model(new, u, y, lag)
                 self.models_.append((float(t), new))
@@ -512,7 +518,7 @@ class IMC(Controller, LinearController):
             "frozen": sum(u.decision == "frozen" for u in ups),
             "unstable": sum(u.decision == "unstable" for u in ups),
             "unsafe_loop": sum(u.decision == "unstable"
-                               and (u.reason or "").startswith("unsafe IMC loop") for u in ups),
+                               and (u.reason or "").startswith(UNSAFE_LOOP) for u in ups),
             "redesign_deployed": sum(u.redesign == "deployed" for u in ups),
             "redesign_refused": len(refused),
             "frozen_reasons": Counter((u.reason or "unknown").split(":")[0] for u in ups

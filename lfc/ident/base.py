@@ -201,16 +201,34 @@ def _as_2d(owner, name, a):
     return arr
 
 
+class _Same:
+    """Equal only to a wrapper of the very same object; holding it keeps its ``id`` from
+    being reused by another object."""
+
+    __slots__ = ("obj",)
+
+    def __init__(self, obj):
+        self.obj = obj
+
+    def __eq__(self, other):
+        return isinstance(other, _Same) and other.obj is self.obj
+
+    __hash__ = None
+
+
 def _fingerprint(value):
-    """A value's identity for :meth:`Identifier._param_state`: scalars and tuples by value
-    (with their type), arrays by contents, any other object by ``id``."""
+    """A value's identity for :meth:`Identifier._param_state`: scalars (numpy ones too) and
+    tuples by value with their type, arrays by contents, any other object by identity (an
+    object changed in place keeps its identity: give the identifier a new one instead)."""
     if value is None or isinstance(value, (bool, int, float, str)):
         return (type(value).__name__, value)
+    if isinstance(value, np.generic):
+        return ("numpy", value.dtype.str, value.tobytes())
     if isinstance(value, (tuple, list)):
         return (type(value).__name__, tuple(_fingerprint(v) for v in value))
     if isinstance(value, np.ndarray):
         return ("ndarray", value.shape, value.dtype.str, value.tobytes())
-    return ("object", id(value))
+    return ("object", _Same(value))
 
 
 class Identifier:

@@ -445,10 +445,13 @@ class GreyBoxAreaModel(Identifier):
         a central difference (step 1e-5); Λ is the sample covariance of ε at ``theta``.
         It is the bound of the model set when the noise model is the true one (the load
         noise of ``noise_model="load"``, white and held over each sample) and the
-        innovations are Gaussian; for other innovations (e.g. the uniform load noise of
-        Sec. 4.5) it is the asymptotic covariance of the quadratic prediction-error
-        estimate with the true predictor (Ljung 1999, Theorem 9.1), which an estimator
-        using the noise's own density could beat.
+        innovations are Gaussian. For other innovations (e.g. the uniform load noise of
+        Sec. 4.5) M^-1 is the asymptotic covariance of the Λ^-1-weighted quadratic
+        prediction-error estimate with the true predictor (Ljung 1999, Theorem 9.1). The
+        fit of this class minimises the unweighted Σ ||ε||², whose asymptotic covariance
+        is the sandwich (Σ ψ^T ψ)^-1 (Σ ψ^T Λ ψ)(Σ ψ^T ψ)^-1 >= M^-1: the bound is a lower
+        bound on what this fit achieves, and a run length at which the bound reaches a
+        given accuracy is a lower bound on the length the fit needs.
 
         Parameters
         ----------

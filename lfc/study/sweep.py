@@ -398,8 +398,13 @@ def _interpretations(spec, group, mode) -> list:
         for combo in spec["sweep"]["combinations"]:
             choices = tuple((a, v) for a, v in combo.items()
                             if v != _primary_value(spec, a, group))
-            if len(choices) >= 2:    # else the same as a one-axis interpretation here
+            if len(choices) >= 2:
                 out.append(_combined(spec, group, primary, choices, seeds(n_other)))
+            elif len(choices) == 1 and not spec["axes"][choices[0][0]]["vary_alone"]:
+                # the one-axis reading of this group, not run above: run it here (once)
+                inter = _combined(spec, group, primary, choices, seeds(n_other))
+                if all(i.name != inter.name for i in out):
+                    out.append(inter)
     return out
 
 

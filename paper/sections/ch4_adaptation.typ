@@ -60,11 +60,12 @@ case-III mismatch, the accuracy needed to tell that mismatch apart). The estimat
 the cause. The data are exactly the discrete model driven by the true load, and at the true
 parameters the predictor's errors are white with the covariance of the uniform load noise
 (both tested). The model set contains the truth, and the noise model is the true one. What
-limits the fit is the information in the data. The Cramér-Rao bound at the true plant (for
-Gaussian innovations; for any noise, the asymptotic covariance of a prediction-error
-estimate with the true predictor) says how well an unbiased estimator can do on the same
-data. Mapped to the model error, it is 0.20 at 30 s, 0.08 at 600 s and 0.037 at 3600 s. It
-falls as 1/sqrt(T) and reaches the reference only after about 2.2 × 10#super[4] s, six hours
+limits the fit is the information in the data. The Cramér-Rao bound at the true plant says how well an unbiased estimator can do on the
+same data, for Gaussian innovations. For the uniform load noise it is the asymptotic
+covariance of the best-weighted prediction-error estimate with the true predictor; our
+unweighted fit can only do worse, so every length it gives is a lower bound on the length
+our fit needs. Mapped to the model error, it is 0.20 at 30 s, 0.08 at 600 s and 0.037 at 3600 s. It
+falls as 1/sqrt(T) and reaches the reference only after at least 2.2 × 10#super[4] s, six hours
 of closed-loop data, or 2.2 × 10#super[5] samples of three outputs for 15 physical
 parameters (and 15 nuisance ones: the initial state and the loads). The fitted model's
 error is of the bound's size at every length, and below it at 300 and 600 s: its box of a
