@@ -269,11 +269,14 @@ def test_loop_check_refuses_a_model_and_records_why(three_area):
               identifier=LeastSquares(window=300), filter_time_constant=0.5,
               loop_check=refuse)
     lfc.simulate(three_area, imc, dist, t_end=12.0)
-    stable = [u for u in imc.model_updates_ if u.reason is None or "unsafe" in u.reason]
     assert calls and len(imc.models_) == 1                  # nothing deployed
     assert all(u.decision in ("unstable", "frozen") for u in imc.model_updates_)
     assert sum("unsafe IMC loop" in (u.reason or "") for u in imc.model_updates_) == len(calls)
-    assert stable
+    # with every model refused the IMC keeps the nominal model: the trace is the static one
+    static = IMC(pi(three_area), nominal_internal_model(three_area, TS), three_area.bias,
+                 filter_time_constant=0.5)
+    np.testing.assert_array_equal(lfc.simulate(three_area, static, dist, t_end=12.0).u,
+                                  lfc.simulate(three_area, imc, dist, t_end=12.0).u)
 
 
 def test_switching_and_loop_check_are_validated(three_area):

@@ -156,6 +156,13 @@ def test_bad_sweep_files_fail_with_one_line_naming_the_field(tmp_path, extra, me
     assert "\n" not in str(info.value) and "sweep.toml" in str(info.value)
 
 
+#: A noise axis varied only in combinations (for the combination tests).
+NOISE_AXIS_NOT_ALONE = ('[axes.noise]\ndescription="n"\nprimary="uniform"\nvary_alone=false\n'
+                        '[axes.noise.values.uniform]\nprinciple="u"\n'
+                        '[axes.noise.values.gaussian]\nprinciple="g"\n'
+                        'simulation={noise_distribution="gaussian"}')
+
+
 @pytest.mark.parametrize("combo, message", [
     ('[{ filter_time_constant = "0.5" }]', r"combinations\[0\] must combine at least 2"),
     ('[{ filter_time_constant = "0.5", colour = "red" }]', r"axis 'colour' is not one of"),
@@ -168,12 +175,8 @@ def test_bad_combinations_are_named(tmp_path, combo, message):
 
 
 def test_a_combination_merges_its_axis_values(tmp_path):
-    extra = ('[axes.noise]\ndescription="n"\nprimary="uniform"\nvary_alone=false\n'
-             '[axes.noise.values.uniform]\nprinciple="u"\n'
-             '[axes.noise.values.gaussian]\nprinciple="g"\n'
-             'simulation={noise_distribution="gaussian"}')
     sweep = sw.load_sweep(_tiny_file(
-        tmp_path, extra=extra,
+        tmp_path, extra=NOISE_AXIS_NOT_ALONE,
         sweep_extra='combinations = [{ filter_time_constant = "0.5", noise = "gaussian" }]'))
     inters = {i.name: i for i in sw.plan(sweep, "default", code_hash="x").interpretations}
     assert "noise=gaussian" not in inters                      # not varied alone
@@ -425,12 +428,8 @@ def test_a_combination_that_reduces_to_an_axis_not_varied_alone_still_runs(tmp_p
     """With the group's primary already at one of the combined values, the combination is
     the one-axis reading of the other, which runs once even if that axis is not varied
     alone."""
-    extra = ('[axes.noise]\ndescription="n"\nprimary="uniform"\nvary_alone=false\n'
-             '[axes.noise.values.uniform]\nprinciple="u"\n'
-             '[axes.noise.values.gaussian]\nprinciple="g"\n'
-             'simulation={noise_distribution="gaussian"}')
     sweep = sw.load_sweep(_tiny_file(
-        tmp_path, extra=extra,
+        tmp_path, extra=NOISE_AXIS_NOT_ALONE,
         sweep_extra='combinations = [{ filter_time_constant = "0", noise = "gaussian" }, '
                     '{ structure = "pem", noise = "gaussian" }]'))
     names = [i.name for i in sw.plan(sweep, "default", code_hash="x").interpretations]
