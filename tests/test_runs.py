@@ -11,12 +11,13 @@ from lfc.analysis.stats import Interval
 from lfc.control import LaguerreMPC
 from lfc.control.imc import IMC
 from lfc.ident import LeastSquares
+from lfc.analysis.model_error import identification_data
 from lfc.sim import SIGNALS, Trace
 from lfc.study.build import build_controller, controller_factory
 from lfc.study.claims import Claim, claim_verdict, published_support, required_cells
 from lfc.study.config import load_study
 from lfc.study.runs import (Comparison, ModelUpdate, SeedRuns, accepted_fraction,
-                            held_out_fit, identification_data, internal_model_diagonals,
+                            held_out_fit, internal_model_diagonals,
                             model_updates, representative_seed, run_case, run_seeds)
 
 REPO = Path(__file__).resolve().parents[1]
@@ -47,11 +48,11 @@ def _arx_trace(seed, n=600, dt=0.01):
 
 def test_identification_data_samples_net_power():
     trace, _, _ = _arx_trace(0)
-    u, y = identification_data(trace, 0.1)
+    u, y = identification_data(trace, 0.1, measurement="sample")
     assert u.shape == (60, 4) and y.shape == (60, 3)
     np.testing.assert_allclose(u[:, :3], trace.dPm[::10] - trace.dPtie[::10])
     np.testing.assert_array_equal(u[:, 3], 1.0)
-    u2, _ = identification_data(trace, 0.1, intercept=False)
+    u2, _ = identification_data(trace, 0.1, measurement="sample", intercept=False)
     assert u2.shape == (60, 3)
     with pytest.raises(ValueError, match="sample_time"):
         identification_data(trace, 0.015)
@@ -60,7 +61,9 @@ def test_identification_data_samples_net_power():
 def test_held_out_fit_recovers_known_arx():
     train, A, B = _arx_trace(1)
     validate, _, _ = _arx_trace(2)
-    res = held_out_fit(LeastSquares(), train, validate, 0.1, intercept=False)
+    # the ARX holds at the sampling instants: the sampled measurement recovers it exactly
+    res = held_out_fit(LeastSquares(), train, validate, 0.1, intercept=False,
+                       measurement="sample")
     np.testing.assert_allclose(res.identifier.A_, A, atol=1e-9)
     np.testing.assert_allclose(res.identifier.B_, B, atol=1e-9)
     np.testing.assert_allclose(res.predict, 100.0, atol=1e-6)

@@ -167,7 +167,8 @@ def model_size_rows(study, identifier_name: str, sizes, windows: dict, validate,
         cands += [(f"ELM {h}", build_identifier(study, identifier_name, n_hidden=h), False)
                   for h in sizes]
         for name, ident, intercept in cands:
-            res = held_out_fit(ident, tr, validate, sample_time, intercept=intercept)
+            res = held_out_fit(ident, tr, validate, sample_time, intercept=intercept,
+                               measurement=study.imc.measurement)
             rows.append([name, wname, res.samples, float(res.predict.mean()),
                          float(res.simulate.mean()), res.spectral_radius,
                          res.spectral_radius < 1])

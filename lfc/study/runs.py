@@ -14,7 +14,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..analysis.model_error import identification_data as _identification_data
+from ..analysis.model_error import identification_data
 from ..control.imc import ModelUpdate
 from ..analysis import metrics
 from ..analysis.stats import Interval, mean_interval, paired_difference, verdict
@@ -22,7 +22,7 @@ from ..sim import disturbance as ld
 from ..sim.simulate import simulate
 
 __all__ = ["case_plant", "case_disturbance", "run_case", "run_seeds", "SeedRuns",
-           "response_metrics", "Comparison", "compare", "identification_data", "held_out_fit",
+           "response_metrics", "Comparison", "compare", "held_out_fit",
            "HeldOutFit", "ModelUpdate", "model_updates", "accepted_fraction",
            "internal_model_diagonals", "representative_seed", "spectral_radius"]
 
@@ -208,22 +208,6 @@ def compare(baseline_metrics: list, candidate_metrics: list, case: str | None = 
     return out
 
 
-def identification_data(trace, sample_time: float, *, intercept: bool = True):
-    """The identification data an IMC (``model_input="net_power"``, sampled measurement)
-    collects from a run: inputs ΔP = ΔPm − ΔPtie (eq. 4.32), outputs Δf, as in the regressor
-    (4.37); see :func:`lfc.analysis.model_error.identification_data` for the other inputs and
-    interval means.
-
-    Returns
-    -------
-    u : ndarray (n_samples, n_areas [+ 1])
-        With a constant last column when ``intercept``.
-    y : ndarray (n_samples, n_areas)
-    """
-    return _identification_data(trace, sample_time, model_input="net_power",
-                                measurement="sample", intercept=intercept)
-
-
 def spectral_radius(identifier, sample_time: float) -> float:
     """Largest |eigenvalue| of the identifier's linearised model at ``sample_time``."""
     return float(np.max(np.abs(np.linalg.eigvals(identifier.to_state_space(sample_time).A))))
@@ -253,18 +237,21 @@ class HeldOutFit:
 
 
 def held_out_fit(identifier, train, validate, sample_time: float, *, window: int | None = None,
-                 intercept: bool = True) -> HeldOutFit:
-    """Fit ``identifier`` on the last ``window`` samples (all when None) of
-    :func:`identification_data` of ``train`` and score it on ``validate`` with
+                 intercept: bool = True, measurement: str = "interval_mean") -> HeldOutFit:
+    """Fit ``identifier`` on the last ``window`` samples (all when None) of the net-power
+    identification data of ``train`` (:func:`lfc.analysis.model_error.identification_data`,
+    measured as the IMC measures them: ``measurement``) and score it on ``validate`` with
     :meth:`lfc.ident.base.Identifier.fit_percent`."""
-    u, y = identification_data(train, sample_time, intercept=intercept)
+    u, y = identification_data(train, sample_time, measurement=measurement,
+                               intercept=intercept)
     if window is not None:
         if int(window) < 2:
             raise ValueError(f"The 'window' parameter of held_out_fit must be >= 2. "
                              f"Got {window!r} instead.")
         u, y = u[-int(window):], y[-int(window):]
     identifier.fit(u, y)
-    uv, yv = identification_data(validate, sample_time, intercept=intercept)
+    uv, yv = identification_data(validate, sample_time, measurement=measurement,
+                                 intercept=intercept)
     return HeldOutFit(identifier.fit_percent(uv, yv, mode="predict"),
                       identifier.fit_percent(uv, yv, mode="simulate"), identifier,
                       spectral_radius(identifier, sample_time), len(u))
