@@ -32,7 +32,12 @@ def test_oracle_mpc_without_mismatch_is_the_nominal_mpc_exactly():
 
 
 def test_oracle_mpc_with_mismatch_is_designed_on_the_true_governor():
-    true = case_plant(SYSTEM, STUDY.case("pem_III"))
+    # The case-III plant written out from the thesis (Tg +0.01, -0.01, +0.01 s), not read
+    # through the study's case_plant that the oracle itself uses.
+    tg = SYSTEM.parameter("governor_time_constant") + np.array([0.01, -0.01, 0.01])
+    true = SYSTEM.with_areas(governor_time_constant=list(tg))
+    np.testing.assert_allclose(case_plant(SYSTEM, STUDY.case("pem_III"))
+                               .parameter("governor_time_constant"), tg)
     oracle = oracle_mpc(STUDY, SYSTEM, "pem_III", "mpc_pem")
     nominal = build_controller(SYSTEM, STUDY, "mpc_pem")
     # the gains differ from the nominal design and equal a design made on the true system
@@ -40,8 +45,6 @@ def test_oracle_mpc_with_mismatch_is_designed_on_the_true_governor():
     assert any(not np.allclose(a, b) for a, b in zip(oracle.gains_, nominal.gains_))
     for a, b in zip(oracle.gains_, direct.gains_):
         np.testing.assert_array_equal(a, b)
-    np.testing.assert_allclose(true.parameter("governor_time_constant")
-                               - SYSTEM.parameter("governor_time_constant"), [0.01, -0.01, 0.01])
 
 
 def test_oracle_imc_with_unit_filter_is_the_mpc():
