@@ -44,6 +44,8 @@ class _Recorder(Controller):
         super().__init__(system.n_areas, TS)
         self.means = []
 
+    uses_interval_mean = True            # ask simulate for the means
+
     def reset(self):
         super().reset()
         self.inner.reset()

@@ -254,3 +254,30 @@ def test_trace_too_large_for_memory_is_refused_before_allocating(three_area):
         lfc.simulate(three_area, None, None, t_end=1e9, dt=0.01)
     # the bound is the documented one, and the 300 s thesis run is far below it
     assert trace_bytes(30001, 3) < MAX_TRACE_BYTES == 4 * 2 ** 30
+
+
+def test_interval_means_reach_only_a_controller_that_reads_them(three_area):
+    """simulate computes the interval means only for a controller whose
+    uses_interval_mean is True; the trace is the same either way."""
+    from lfc.control.pi import PI
+
+    class Seen(PI):
+        def __init__(self, system, wants):
+            super().__init__(system, sample_time=0.1)
+            self.wants, self.got = wants, []
+
+        @property
+        def uses_interval_mean(self):
+            return self.wants
+
+        def _compute(self, t, m):
+            self.got.append(m.interval_mean)
+            return super()._compute(t, m)
+
+    dist = lfc.disturbance.step([0.1] * 3)
+    runs = {}
+    for wants in (False, True):
+        ctrl = Seen(three_area, wants)
+        runs[wants] = lfc.simulate(three_area, ctrl, dist, t_end=2.0, path="generic")
+        assert all((m is not None) == (wants and k > 0) for k, m in enumerate(ctrl.got))
+    np.testing.assert_array_equal(runs[False].u, runs[True].u)

@@ -71,6 +71,12 @@ class Controller:
         return {}
 
     @property
+    def uses_interval_mean(self) -> bool:
+        """Whether :meth:`step` reads ``measurement.interval_mean`` (the means over the
+        sample that just ended); ``simulate`` computes them only for such a controller."""
+        return False
+
+    @property
     def seeds(self) -> list[int]:
         """Seeds of the controller's random components (none by default), for the trace."""
         return []

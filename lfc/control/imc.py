@@ -321,6 +321,10 @@ class IMC(Controller, LinearController):
                              f"controller's {self.sample_time:g} s.")
 
     @property
+    def uses_interval_mean(self) -> bool:
+        return self._lag() == 1
+
+    @property
     def seeds(self):
         return list(getattr(self.identifier, "seeds", [])) + list(self.controller.seeds)
 

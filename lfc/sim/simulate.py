@@ -400,11 +400,12 @@ def _generic_loop(plant, controller, load: np.ndarray, ratio: int, t: np.ndarray
     _check_divergence(plant, record[:1], t[:1])
     # Between controller samples the held control lets the plant advance a block of steps.
     stride = ratio if controller is not None else n_steps
+    means = controller is not None and controller.uses_interval_mean
     for k0 in range(0, n_steps, stride):
         k1 = min(k0 + stride, n_steps)
         if controller is not None:
             measurement = plant.measure()
-            if k0 > 0:
+            if means and k0 > 0:
                 measurement = _with_interval_mean(plant, measurement, record[k0 - stride:k0 + 1])
             try:
                 request = controller.step(t[k0], measurement)
