@@ -30,9 +30,12 @@ over the areas.
 
 *Discussion.* With Q = 0, the Kalman identifier reproduces RLS to rounding error (the
 equivalence table gives the largest difference). The tracking variant ends up close to
-windowed LS. All linear identifiers reach one-step fits of about 57 %. Their free-run fits
-differ more: RLS and Kalman are the best linear models here, PEM the worst, and the ELM is
-the worst overall. A better fit does not give a better loop. With F = 1 the internal model
+windowed LS. The fits are on the data as the IMC measures them (interval means of ΔP).
+All linear identifiers reach one-step fits of about 56 %, the ELM somewhat less. Run freely
+over the validation run, every model drifts away (simulation fits far below zero): on these
+closed-loop data the identified poles scatter around the true one, just inside or just outside
+the unit circle, so a small error in the pole grows over 30 s. The one-step fit, not the
+free run, is what the IMC uses. A better fit does not give a better loop. With F = 1 the internal model
 acts on the loop only through the redesign. In case I most updates identify an unstable
 model and are rejected (the accepted fraction is a quarter to a third; the counts per
 update are in the adaptation section); from the accepted ones the linear identifiers deploy
